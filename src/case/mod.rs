@@ -1,0 +1,14 @@
+//! The case file (format 1, `shared/design/case-format.md`): serde schema,
+//! validation with errors that name the file, the field and the line, and
+//! the validated model the solvers read.
+
+pub mod error;
+pub mod model;
+pub mod schema;
+pub mod spans;
+pub mod validate;
+
+pub use error::{CaseError, Issue};
+pub use model::*;
+pub use schema::{ChordaKind, ChordaState, Objective, TissueLimits};
+pub use validate::{load, parse};

@@ -1,0 +1,316 @@
+//! The validated case: geometry resampled, defaults applied, names resolved.
+//! Plain data; the solvers build their networks from it.
+
+use super::schema::{ChordaKind, ChordaState, Objective, PressureModelName, TissueLimits};
+use crate::tissue::{SegmentLaw, Suture, TissueState};
+use crate::{Real, Vec2};
+use std::path::PathBuf;
+
+/// The two leaflets of the mitral valve.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Side {
+    /// Anterior leaflet.
+    AL = 0,
+    /// Posterior leaflet.
+    PL = 1,
+}
+
+impl Side {
+    /// Both sides, AL first.
+    pub const BOTH: [Side; 2] = [Side::AL, Side::PL];
+    /// "AL" or "PL".
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Side::AL => "AL",
+            Side::PL => "PL",
+        }
+    }
+    /// The other leaflet.
+    pub fn other(&self) -> Side {
+        match self {
+            Side::AL => Side::PL,
+            Side::PL => Side::AL,
+        }
+    }
+}
+
+/// `[slice]` with defaults applied.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Slice {
+    /// Width of the strip the slice stands for, mm. Default 5.
+    pub width_mm: Real,
+    /// Cardiac period, s. Default 0.91 (paper Fig. 3).
+    pub period_s: Real,
+}
+
+/// A leaflet after resampling.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Leaflet {
+    /// Which leaflet.
+    pub side: Side,
+    /// The points as given in the file (hinge first).
+    pub points_mm: Vec<Vec2>,
+    /// Number of links. Default 10 (AL) or 8 (PL).
+    pub links: usize,
+    /// Thickness, mm. Default 1.
+    pub thickness_mm: Real,
+    /// Axial modulus, MPa. Default 6.
+    pub modulus_mpa: Real,
+    /// The `links + 1` nodes, hinge first.
+    pub nodes: Vec<Vec2>,
+}
+
+/// A papillary muscle tip.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Papillary {
+    /// Its key under `[papillary]`.
+    pub name: String,
+    /// Position in the reference geometry, mm.
+    pub pos: Vec2,
+}
+
+/// A point a chorda segment ends on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PointRef {
+    /// Node `node` of a leaflet.
+    Leaflet {
+        /// Which leaflet.
+        side: Side,
+        /// Node index (0 = hinge).
+        node: usize,
+    },
+    /// A papillary tip, by index into [`Case::papillary`].
+    Papillary(usize),
+    /// An inner node of the same chorda, by index into [`Chorda::inner`].
+    Inner(usize),
+}
+
+/// One tension-only segment of a chorda.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Segment {
+    /// First end.
+    pub from: PointRef,
+    /// Second end.
+    pub to: PointRef,
+    /// Rest length l0, mm.
+    pub rest_mm: Real,
+    /// Its law.
+    pub law: SegmentLaw,
+    /// Cut by the surgeon: carries nothing.
+    pub cut: bool,
+}
+
+/// A chorda: a tree of segments between ends and inner nodes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Chorda {
+    /// Unique name.
+    pub name: String,
+    /// Marginal, basal, strut or neochord.
+    pub kind: ChordaKind,
+    /// Inner (branch) nodes: name and reference position.
+    pub inner: Vec<(String, Vec2)>,
+    /// Segments in file order.
+    pub segments: Vec<Segment>,
+    /// Cross-section, mm² (native chordae; the suture's for a neochord).
+    pub cross_section_mm2: Real,
+    /// Tissue state (native chordae).
+    pub tissue: TissueState,
+    /// Intact or ruptured.
+    pub state: ChordaState,
+    /// The suture of a neochord.
+    pub suture: Option<Suture>,
+    /// Critical force F*, N: Table 2 for native chordae, the suture's limit
+    /// for a neochord.
+    pub critical_n: Real,
+}
+
+impl Chorda {
+    /// Whether this chorda can carry load at all.
+    pub fn intact(&self) -> bool {
+        self.state == ChordaState::Intact
+    }
+}
+
+/// `[pressure]` with defaults applied.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pressure {
+    /// Transmitral pressure of peak analyses, mmHg. Default 110.
+    pub peak_mmhg: Real,
+    /// Periodic samples (t_s, dp_mmHg), strictly increasing in t.
+    pub samples: Vec<(Real, Real)>,
+    /// Built-in model, if named.
+    pub model: Option<PressureModelName>,
+}
+
+/// A prescribed track of one point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    /// The point's global name (`PMA`, `AL:0`, …).
+    pub point: String,
+    /// Sample times, s, strictly increasing in [0, period).
+    pub t_s: Vec<Real>,
+    /// Positions, mm.
+    pub xy_mm: Vec<Vec2>,
+}
+
+/// `[motion]`.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Motion {
+    /// Frames file, resolved against the case file's folder.
+    pub frames_csv: Option<PathBuf>,
+    /// Explicit tracks.
+    pub tracks: Vec<Track>,
+}
+
+/// A native segment a plan may cut.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct SegmentRef {
+    /// Index into [`Case::chordae`].
+    pub chorda: usize,
+    /// Segment index in that chorda.
+    pub segment: usize,
+}
+
+/// `[plan]` with defaults applied.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    /// Most neochordae a plan may add. Default 2.
+    pub max_neochordae: usize,
+    /// Candidate attachment nodes.
+    pub attach: Vec<(Side, usize)>,
+    /// Candidate anchors (indices into [`Case::papillary`]).
+    pub anchor: Vec<usize>,
+    /// Length bounds, mm. Default [8, 35].
+    pub length_mm: (Real, Real),
+    /// The suture used.
+    pub suture: Suture,
+    /// Native segments the plan may cut.
+    pub may_cut: Vec<SegmentRef>,
+    /// F <= F*/safety_factor for every chorda. Default 1.
+    pub safety_factor: Real,
+    /// Which Table 2 row bounds the native chordae. Default as-case.
+    pub tissue_limits: TissueLimits,
+    /// Least coaptation length, mm. Default 4 (surgical target).
+    pub coaptation_min_mm: Real,
+    /// Largest prolapse, mm. Default 2 (echo threshold).
+    pub prolapse_max_mm: Real,
+    /// Length tolerance a plan must withstand, mm. Default 0.
+    pub length_tolerance_mm: Real,
+    /// Objective. Default peak.
+    pub objective: Objective,
+    /// Weights of `weighted`: (peak, uniform). Default (1, 0.5).
+    pub weights: (Real, Real),
+    /// Plans to report. Default 10.
+    pub top: usize,
+}
+
+impl Default for Plan {
+    fn default() -> Self {
+        Self {
+            max_neochordae: 2,
+            attach: Vec::new(),
+            anchor: Vec::new(),
+            length_mm: (8.0, 35.0),
+            suture: Suture::default(),
+            may_cut: Vec::new(),
+            safety_factor: 1.0,
+            tissue_limits: TissueLimits::AsCase,
+            coaptation_min_mm: 4.0,
+            prolapse_max_mm: 2.0,
+            length_tolerance_mm: 0.0,
+            objective: Objective::Peak,
+            weights: (1.0, 0.5),
+            top: 10,
+        }
+    }
+}
+
+/// `[expected]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expected {
+    /// Best known optimum (peak force), N.
+    pub best_peak_n: Real,
+    /// Relative tolerance of a regression. Default 0.01.
+    pub rel_tol: Real,
+}
+
+/// A validated case.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    /// The file it was read from.
+    pub source: PathBuf,
+    /// `name`.
+    pub name: String,
+    /// `description`.
+    pub description: String,
+    /// `[slice]`.
+    pub slice: Slice,
+    /// AL and PL, in that order.
+    pub leaflets: [Leaflet; 2],
+    /// Papillary tips, sorted by name.
+    pub papillary: Vec<Papillary>,
+    /// Chordae in file order.
+    pub chordae: Vec<Chorda>,
+    /// `[pressure]`.
+    pub pressure: Pressure,
+    /// `[motion]`.
+    pub motion: Motion,
+    /// `[plan]`, if any.
+    pub plan: Option<Plan>,
+    /// `[expected]`, if any.
+    pub expected: Option<Expected>,
+}
+
+impl Case {
+    /// The leaflet of a side.
+    pub fn leaflet(&self, side: Side) -> &Leaflet {
+        &self.leaflets[side as usize]
+    }
+
+    /// The global name of a point of chorda `c` (`AL:3`, `PMA`, `A-basal/b`).
+    pub fn point_name(&self, c: usize, p: PointRef) -> String {
+        match p {
+            PointRef::Leaflet { side, node } => format!("{}:{}", side.as_str(), node),
+            PointRef::Papillary(i) => self.papillary[i].name.clone(),
+            PointRef::Inner(i) => {
+                format!("{}/{}", self.chordae[c].name, self.chordae[c].inner[i].0)
+            }
+        }
+    }
+
+    /// The local name of a point of chorda `c`, as written in its segments.
+    pub fn local_point_name(&self, c: usize, p: PointRef) -> String {
+        match p {
+            PointRef::Inner(i) => self.chordae[c].inner[i].0.clone(),
+            _ => self.point_name(c, p),
+        }
+    }
+
+    /// Reference position of a point of chorda `c`.
+    pub fn point_pos(&self, c: usize, p: PointRef) -> Vec2 {
+        match p {
+            PointRef::Leaflet { side, node } => self.leaflet(side).nodes[node],
+            PointRef::Papillary(i) => self.papillary[i].pos,
+            PointRef::Inner(i) => self.chordae[c].inner[i].1,
+        }
+    }
+
+    /// Index of a papillary tip by name.
+    pub fn papillary_index(&self, name: &str) -> Option<usize> {
+        self.papillary.iter().position(|p| p.name == name)
+    }
+}
+
+/// Parses `AL:k` / `PL:k` into a side and node index (no range check).
+pub fn parse_leaflet_node(s: &str) -> Option<(Side, usize)> {
+    let (side, k) = s.split_once(':')?;
+    let side = match side {
+        "AL" => Side::AL,
+        "PL" => Side::PL,
+        _ => return None,
+    };
+    if k.is_empty() || !k.bytes().all(|b| b.is_ascii_digit()) || k.len() > 6 {
+        return None;
+    }
+    Some((side, k.parse().ok()?))
+}

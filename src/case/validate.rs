@@ -1,0 +1,1001 @@
+//! From the file as written ([`super::schema`]) to the validated [`Case`]:
+//! defaults, plausible ranges, names, chorda trees, resampling.
+//!
+//! Every physical number has a plausible range; a value outside it is an
+//! error that states the range, so that a typo never reaches the solver.
+
+use super::error::{CaseError, Issue};
+use super::model::*;
+use super::schema::*;
+use super::spans::{FieldPath, SpanIndex};
+use crate::geometry::resample_leaflet;
+use crate::tissue::{SegmentLaw, Suture, TissueState, critical_force, table1::FiveParams};
+use crate::{Real, Vec2};
+use std::collections::{BTreeMap, HashSet};
+use std::path::{Path, PathBuf};
+
+/// Coordinates and lengths must lie within +/- this many mm.
+pub const COORD_LIMIT_MM: Real = 200.0;
+
+/// Collects issues with their lines.
+pub(crate) struct Ctx<'a> {
+    spans: &'a SpanIndex<'a>,
+    pub(crate) issues: Vec<Issue>,
+}
+
+impl<'a> Ctx<'a> {
+    pub(crate) fn new(spans: &'a SpanIndex<'a>) -> Self {
+        Self {
+            spans,
+            issues: Vec::new(),
+        }
+    }
+
+    pub(crate) fn err(&mut self, path: &FieldPath, msg: impl Into<String>) {
+        self.issues.push(Issue {
+            path: path.to_string(),
+            line: self.spans.line_of(path),
+            message: msg.into(),
+        });
+    }
+
+    /// Checks that `v` is finite and within [lo, hi] (or (lo, hi] when
+    /// `open_lo`), in `unit`.
+    fn range(
+        &mut self,
+        path: &FieldPath,
+        v: Real,
+        lo: Real,
+        hi: Real,
+        open_lo: bool,
+        unit: &str,
+    ) -> bool {
+        let ok = v.is_finite() && (if open_lo { v > lo } else { v >= lo }) && v <= hi;
+        if !ok {
+            let l = if open_lo { "(" } else { "[" };
+            let what = if v.is_finite() {
+                format!("{v}")
+            } else {
+                "a non-finite number".to_string()
+            };
+            self.err(
+                path,
+                format!("{what} is out of range: expected {l}{lo}, {hi}] {unit}")
+                    .trim_end()
+                    .to_string(),
+            );
+        }
+        ok
+    }
+
+    fn point(&mut self, path: &FieldPath, p: &RawPoint) -> Option<Vec2> {
+        let ok0 = self.range(
+            &path.idx(0),
+            p[0],
+            -COORD_LIMIT_MM,
+            COORD_LIMIT_MM,
+            false,
+            "mm",
+        );
+        let ok1 = self.range(
+            &path.idx(1),
+            p[1],
+            -COORD_LIMIT_MM,
+            COORD_LIMIT_MM,
+            false,
+            "mm",
+        );
+        (ok0 && ok1).then(|| Vec2::new(p[0], p[1]))
+    }
+}
+
+fn valid_name(s: &str) -> bool {
+    !s.is_empty() && !s.contains([':', '/']) && !s.chars().any(char::is_whitespace)
+}
+
+/// Reads, parses and validates a case file.
+pub fn load(path: &Path) -> Result<Case, CaseError> {
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        CaseError::single(
+            path,
+            "(file)",
+            None,
+            format!("cannot read the case file: {e}"),
+        )
+    })?;
+    parse(&text, path)
+}
+
+/// Parses and validates case text; `path` names it in errors and resolves
+/// relative file names.
+pub fn parse(text: &str, path: &Path) -> Result<Case, CaseError> {
+    let spans = SpanIndex::new(text);
+    let raw: RawCase = match toml::from_str(text) {
+        Ok(r) => r,
+        Err(e) => {
+            let (line, fpath) = match e.span() {
+                Some(s) => (
+                    Some(spans.line_of_offset(s.start)),
+                    spans.path_at(&s).to_string(),
+                ),
+                None => (None, "(file)".to_string()),
+            };
+            let msg = e.message().trim().replace('\n', " ");
+            return Err(CaseError::single(path, fpath, line, msg));
+        }
+    };
+    let mut ctx = Ctx::new(&spans);
+    let case = build(&raw, path, &mut ctx);
+    if ctx.issues.is_empty() {
+        if let Some(c) = case {
+            return Ok(c);
+        }
+    }
+    if ctx.issues.is_empty() {
+        ctx.err(&FieldPath::root(), "invalid case");
+    }
+    Err(CaseError {
+        file: path.to_path_buf(),
+        issues: ctx.issues,
+    })
+}
+
+fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
+    let root = FieldPath::root();
+    if raw.format != 1 {
+        ctx.err(
+            &root.key("format"),
+            format!("format {} is not supported: expected 1", raw.format),
+        );
+    }
+    if raw.name.trim().is_empty() {
+        ctx.err(&root.key("name"), "the case name is empty");
+    }
+
+    // [slice]
+    let slice_raw = raw.slice.as_ref();
+    let sp = root.key("slice");
+    let width_mm = slice_raw.and_then(|s| s.width_mm).unwrap_or(5.0);
+    ctx.range(&sp.key("width_mm"), width_mm, 0.0, 50.0, true, "mm");
+    let period_s = slice_raw.and_then(|s| s.period_s).unwrap_or(0.91);
+    ctx.range(&sp.key("period_s"), period_s, 0.0, 5.0, true, "s");
+    let slice = Slice { width_mm, period_s };
+
+    // [leaflet.*]
+    let lp = root.key("leaflet");
+    for k in raw.leaflet.keys() {
+        if k != "AL" && k != "PL" {
+            ctx.err(
+                &lp.key(k),
+                format!("unknown leaflet `{k}`: expected AL and PL"),
+            );
+        }
+    }
+    let mut leaflets = Vec::new();
+    for side in Side::BOTH {
+        let p = lp.key(side.as_str());
+        match raw.leaflet.get(side.as_str()) {
+            None => {
+                ctx.err(
+                    &p,
+                    format!(
+                        "missing leaflet `{}`: both AL and PL are required",
+                        side.as_str()
+                    ),
+                );
+            }
+            Some(l) => {
+                if let Some(leaf) = build_leaflet(side, l, &p, ctx) {
+                    leaflets.push(leaf);
+                }
+            }
+        }
+    }
+
+    // [papillary]
+    let pp = root.key("papillary");
+    let mut papillary = Vec::new();
+    if raw.papillary.is_empty() {
+        ctx.err(&pp, "at least one papillary tip is required");
+    }
+    for (name, xy) in &raw.papillary {
+        let p = pp.key(name);
+        if !valid_name(name) {
+            ctx.err(
+                &p,
+                format!("`{name}` is not a valid point name (no `:`, `/` or spaces)"),
+            );
+        }
+        if let Some(pos) = ctx.point(&p, xy) {
+            papillary.push(Papillary {
+                name: name.clone(),
+                pos,
+            });
+        }
+    }
+
+    if leaflets.len() != 2 || papillary.len() != raw.papillary.len() {
+        return None;
+    }
+    let leaflets: [Leaflet; 2] = [leaflets[0].clone(), leaflets[1].clone()];
+
+    let mut case = Case {
+        source: file.to_path_buf(),
+        name: raw.name.clone(),
+        description: raw.description.clone().unwrap_or_default(),
+        slice,
+        leaflets,
+        papillary,
+        chordae: Vec::new(),
+        pressure: Pressure {
+            peak_mmhg: 110.0,
+            samples: Vec::new(),
+            model: None,
+        },
+        motion: Motion::default(),
+        plan: None,
+        expected: None,
+    };
+
+    // [[chorda]]
+    let mut names = HashSet::new();
+    for (i, c) in raw.chorda.iter().enumerate() {
+        let p = root.key("chorda").idx(i);
+        if !names.insert(c.name.clone()) {
+            ctx.err(
+                &p.key("name"),
+                format!("chorda name `{}` is used twice", c.name),
+            );
+        }
+        if let Some(ch) = build_chorda(&case, c, &p, ctx) {
+            case.chordae.push(ch);
+        }
+    }
+
+    // [pressure]
+    let pr = root.key("pressure");
+    if let Some(rp) = &raw.pressure {
+        if let Some(v) = rp.peak_mmhg {
+            ctx.range(&pr.key("peak_mmhg"), v, 0.0, 400.0, false, "mmHg");
+            case.pressure.peak_mmhg = v;
+        }
+        if let Some(s) = &rp.samples {
+            let sp = pr.key("samples");
+            if s.len() < 2 {
+                ctx.err(&sp, "at least 2 samples [t_s, dp_mmHg] are required");
+            }
+            let mut last = -1.0;
+            for (k, [t, dp]) in s.iter().enumerate() {
+                let ep = sp.idx(k);
+                if ctx.range(
+                    &ep.idx(0),
+                    *t,
+                    0.0,
+                    case.slice.period_s,
+                    false,
+                    "s (0 to slice.period_s)",
+                ) && *t <= last
+                {
+                    ctx.err(
+                        &ep.idx(0),
+                        format!("sample times must increase strictly: {t} after {last}"),
+                    );
+                }
+                ctx.range(&ep.idx(1), *dp, -400.0, 400.0, false, "mmHg");
+                last = *t;
+                case.pressure.samples.push((*t, *dp));
+            }
+        }
+        if rp.model.is_some() && rp.samples.is_some() {
+            ctx.err(
+                &pr.key("model"),
+                "give either pressure.samples or pressure.model, not both",
+            );
+        }
+        case.pressure.model = rp.model;
+    }
+
+    // [motion]
+    if let Some(m) = &raw.motion {
+        let mp = root.key("motion");
+        if let Some(f) = &m.frames_csv {
+            let base = file.parent().unwrap_or(Path::new("."));
+            let full: PathBuf = base.join(f);
+            if !full.is_file() {
+                ctx.err(
+                    &mp.key("frames_csv"),
+                    format!("frames file `{}` does not exist", full.display()),
+                );
+            }
+            case.motion.frames_csv = Some(full);
+        }
+        for (name, tr) in &m.track {
+            let tp = mp.key("track").key(name);
+            if resolve_global_point(&case, name).is_none() {
+                ctx.err(&tp, format!("track for `{name}`: no such point (a papillary tip or a leaflet node AL:k / PL:k)"));
+                continue;
+            }
+            if tr.t_s.is_empty() {
+                ctx.err(&tp.key("t_s"), "a track needs at least one sample");
+            }
+            if tr.t_s.len() != tr.xy_mm.len() {
+                ctx.err(
+                    &tp.key("xy_mm"),
+                    format!("{} positions for {} times", tr.xy_mm.len(), tr.t_s.len()),
+                );
+            }
+            let mut last = -1.0;
+            for (k, t) in tr.t_s.iter().enumerate() {
+                let ok = t.is_finite() && *t >= 0.0 && *t < case.slice.period_s;
+                if !ok {
+                    ctx.err(
+                        &tp.key("t_s").idx(k),
+                        format!(
+                            "{t} is out of range: expected [0, {}) s (0 <= t < slice.period_s)",
+                            case.slice.period_s
+                        ),
+                    );
+                } else if *t <= last {
+                    ctx.err(
+                        &tp.key("t_s").idx(k),
+                        format!("track times must increase strictly: {t} after {last}"),
+                    );
+                }
+                last = *t;
+            }
+            let mut xy = Vec::new();
+            for (k, p) in tr.xy_mm.iter().enumerate() {
+                if let Some(v) = ctx.point(&tp.key("xy_mm").idx(k), p) {
+                    xy.push(v);
+                }
+            }
+            case.motion.tracks.push(Track {
+                point: name.clone(),
+                t_s: tr.t_s.clone(),
+                xy_mm: xy,
+            });
+        }
+    }
+
+    // [plan]
+    if let Some(rp) = &raw.plan {
+        case.plan = build_plan(&case, rp, &root.key("plan"), ctx);
+    }
+
+    // [expected]
+    if let Some(e) = &raw.expected {
+        let ep = root.key("expected");
+        ctx.range(&ep.key("best_peak_n"), e.best_peak_n, 0.0, 1e4, true, "N");
+        let rel_tol = e.rel_tol.unwrap_or(0.01);
+        ctx.range(&ep.key("rel_tol"), rel_tol, 0.0, 1.0, true, "");
+        case.expected = Some(Expected {
+            best_peak_n: e.best_peak_n,
+            rel_tol,
+        });
+    }
+
+    Some(case)
+}
+
+fn build_leaflet(side: Side, l: &RawLeaflet, p: &FieldPath, ctx: &mut Ctx) -> Option<Leaflet> {
+    let n0 = ctx.issues.len();
+    let default_links = if side == Side::AL { 10 } else { 8 };
+    let links = l.links.unwrap_or(default_links);
+    if !(1..=100).contains(&links) {
+        ctx.err(
+            &p.key("links"),
+            format!("{links} is out of range: expected 1 to 100 links"),
+        );
+    }
+    let thickness_mm = l.thickness_mm.unwrap_or(1.0);
+    ctx.range(&p.key("thickness_mm"), thickness_mm, 0.0, 10.0, true, "mm");
+    let modulus_mpa = l.modulus_mpa.unwrap_or(6.0);
+    ctx.range(&p.key("modulus_mpa"), modulus_mpa, 0.0, 1e5, true, "MPa");
+    let pp = p.key("points_mm");
+    if l.points_mm.len() < 2 {
+        ctx.err(
+            &pp,
+            format!(
+                "{} point(s): at least 2 are required (hinge to free edge)",
+                l.points_mm.len()
+            ),
+        );
+    }
+    let mut pts: Vec<Vec2> = Vec::new();
+    for (k, xy) in l.points_mm.iter().enumerate() {
+        if let Some(v) = ctx.point(&pp.idx(k), xy) {
+            if let Some(prev) = pts.last() {
+                if (v - prev).norm() < 1e-6 {
+                    ctx.err(&pp.idx(k), "repeats the previous point");
+                }
+            }
+            pts.push(v);
+        }
+    }
+    if ctx.issues.len() != n0 {
+        return None;
+    }
+    let links = links as usize;
+    let nodes = resample_leaflet(&pts, links);
+    if nodes.iter().any(|n| !n.x.is_finite() || !n.y.is_finite())
+        || nodes.windows(2).any(|w| (w[1] - w[0]).norm() < 1e-6)
+    {
+        ctx.err(&pp, "the points do not give a chain of non-zero links");
+        return None;
+    }
+    Some(Leaflet {
+        side,
+        points_mm: pts,
+        links,
+        thickness_mm,
+        modulus_mpa,
+        nodes,
+    })
+}
+
+/// Resolves a global point name: `AL:k`, `PL:k` or a papillary tip.
+pub(crate) fn resolve_global_point(case: &Case, name: &str) -> Option<PointRef> {
+    if let Some((side, node)) = parse_leaflet_node(name) {
+        return (node <= case.leaflet(side).links).then_some(PointRef::Leaflet { side, node });
+    }
+    case.papillary_index(name).map(PointRef::Papillary)
+}
+
+fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Option<Chorda> {
+    let n0 = ctx.issues.len();
+    if !valid_name(&c.name) {
+        ctx.err(
+            &p.key("name"),
+            format!(
+                "`{}` is not a valid chorda name (non-empty, no `:`, `/` or spaces)",
+                c.name
+            ),
+        );
+    }
+    let neo = c.kind == ChordaKind::Neochord;
+
+    // Inner nodes.
+    let mut inner: Vec<(String, Vec2)> = Vec::new();
+    if let Some(map) = &c.inner_mm {
+        for (name, xy) in map {
+            let ip = p.key("inner_mm").key(name);
+            if !valid_name(name) {
+                ctx.err(
+                    &ip,
+                    format!("`{name}` is not a valid inner node name (no `:`, `/` or spaces)"),
+                );
+            } else if case.papillary_index(name).is_some() {
+                ctx.err(
+                    &ip,
+                    format!("inner node `{name}` has the name of a papillary tip"),
+                );
+            }
+            if let Some(v) = ctx.point(&ip, xy) {
+                inner.push((name.clone(), v));
+            }
+        }
+    }
+
+    // Segments.
+    let sp = p.key("segments");
+    if c.segments.is_empty() {
+        ctx.err(&sp, "a chorda needs at least one segment");
+    }
+    let mut ends: Vec<(PointRef, PointRef)> = Vec::new();
+    for (k, [a, b]) in c.segments.iter().enumerate() {
+        let ep = sp.idx(k);
+        let mut res = [None, None];
+        for (j, name) in [a, b].iter().enumerate() {
+            let r = resolve_global_point(case, name).or_else(|| {
+                inner
+                    .iter()
+                    .position(|(n, _)| n == *name)
+                    .map(PointRef::Inner)
+            });
+            if r.is_none() {
+                let hint = match parse_leaflet_node(name) {
+                    Some((side, _)) => format!(
+                        "`{name}` does not exist: {} has nodes 0 to {}",
+                        side.as_str(),
+                        case.leaflet(side).links
+                    ),
+                    None => format!(
+                        "`{name}` is not a papillary tip, a leaflet node or an inner node of this chorda"
+                    ),
+                };
+                ctx.err(&ep.idx(j), hint);
+            }
+            res[j] = r;
+        }
+        if let [Some(ra), Some(rb)] = res {
+            if ra == rb {
+                ctx.err(&ep, format!("segment joins `{a}` to itself"));
+            }
+            ends.push((ra, rb));
+        }
+    }
+    if ctx.issues.len() != n0 {
+        return None;
+    }
+
+    // Tree check: no cycle, every part reaches an end, inner nodes used and
+    // branching (a dangling inner node has no equilibrium).
+    let mut verts: Vec<PointRef> = Vec::new();
+    let vid = |verts: &mut Vec<PointRef>, r: PointRef| match verts.iter().position(|v| *v == r) {
+        Some(i) => i,
+        None => {
+            verts.push(r);
+            verts.len() - 1
+        }
+    };
+    let mut parent: Vec<usize> = Vec::new();
+    fn find(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    let mut degree: BTreeMap<usize, usize> = BTreeMap::new();
+    for (k, (a, b)) in ends.iter().enumerate() {
+        let ia = vid(&mut verts, *a);
+        let ib = vid(&mut verts, *b);
+        while parent.len() < verts.len() {
+            parent.push(parent.len());
+        }
+        let (ra, rb) = (find(&mut parent, ia), find(&mut parent, ib));
+        if ra == rb {
+            ctx.err(
+                &sp.idx(k),
+                "this segment closes a cycle: a chorda must be a tree",
+            );
+        } else {
+            parent[ra] = rb;
+        }
+        if let PointRef::Inner(i) = a {
+            *degree.entry(*i).or_default() += 1;
+        }
+        if let PointRef::Inner(i) = b {
+            *degree.entry(*i).or_default() += 1;
+        }
+    }
+    for (i, (name, _)) in inner.iter().enumerate() {
+        match degree.get(&i).copied().unwrap_or(0) {
+            0 => ctx.err(
+                &p.key("inner_mm").key(name),
+                format!("inner node `{name}` is not used by any segment"),
+            ),
+            1 => ctx.err(
+                &p.key("inner_mm").key(name),
+                format!(
+                    "inner node `{name}` has a single segment: a branch point needs at least two"
+                ),
+            ),
+            _ => {}
+        }
+    }
+    // Each component must hold an end (leaflet node or papillary tip).
+    let mut anchored: HashSet<usize> = HashSet::new();
+    for (i, v) in verts.iter().enumerate() {
+        if !matches!(v, PointRef::Inner(_)) {
+            anchored.insert(find(&mut parent, i));
+        }
+    }
+    for (i, v) in verts.iter().enumerate() {
+        if let PointRef::Inner(k) = v {
+            if !anchored.contains(&find(&mut parent, i)) {
+                ctx.err(
+                    &p.key("inner_mm").key(&inner[*k].0),
+                    format!(
+                        "inner node `{}` is in a part of the chorda not connected to any end",
+                        inner[*k].0
+                    ),
+                );
+            }
+        }
+    }
+
+    // Laws, rest lengths, cross-section.
+    let nseg = ends.len();
+    let tissue = c.tissue.unwrap_or(TissueState::Healthy);
+    let state = c.state.unwrap_or_default();
+    let mut cut = vec![false; nseg];
+    if let Some(cs) = &c.cut {
+        for (k, &i) in cs.iter().enumerate() {
+            if i < 0 || i as usize >= nseg {
+                ctx.err(
+                    &p.key("cut").idx(k),
+                    format!(
+                        "segment index {i} does not exist: expected 0 to {}",
+                        nseg.saturating_sub(1)
+                    ),
+                );
+            } else if cut[i as usize] {
+                ctx.err(&p.key("cut").idx(k), format!("segment {i} is listed twice"));
+            } else {
+                cut[i as usize] = true;
+            }
+        }
+    }
+    let ref_len = |k: usize| -> Real {
+        let (a, b) = ends[k];
+        (pos_of(case, &inner, a) - pos_of(case, &inner, b)).norm()
+    };
+    let mut rest = vec![0.0; nseg];
+    for k in 0..nseg {
+        rest[k] = ref_len(k);
+    }
+    let mut laws = vec![SegmentLaw::Table1; nseg];
+    let (cross_section, suture, critical_n);
+    if neo {
+        for (field, set) in [
+            ("cross_section_mm2", c.cross_section_mm2.is_some()),
+            ("tissue", c.tissue.is_some()),
+            ("law", c.law.is_some()),
+            ("five_element", c.five_element.is_some()),
+            ("stiffness_n_per_mm", c.stiffness_n_per_mm.is_some()),
+            ("rest_mm", c.rest_mm.is_some()),
+            ("inner_mm", c.inner_mm.is_some()),
+        ] {
+            if set {
+                ctx.err(&p.key(field), format!("`{field}` does not apply to a neochord: its law comes from `suture` and `length_mm`"));
+            }
+        }
+        if nseg != 1 {
+            ctx.err(
+                &sp,
+                format!("a neochord is one segment (anchor to leaflet node); got {nseg}"),
+            );
+        }
+        let s = build_suture(c.suture.as_ref(), &p.key("suture"), ctx, true);
+        let lp = p.key("length_mm");
+        match c.length_mm {
+            None => ctx.err(&lp, "a neochord needs its sewn length `length_mm`"),
+            Some(l) => {
+                if ctx.range(&lp, l, 0.0, COORD_LIMIT_MM, true, "mm") {
+                    rest[0] = l;
+                    laws[0] = SegmentLaw::Linear { c: s.stiffness(l) };
+                }
+            }
+        }
+        cross_section = s.area_mm2();
+        critical_n = s.limit_n;
+        suture = Some(s);
+    } else {
+        for (field, set) in [
+            ("length_mm", c.length_mm.is_some()),
+            ("suture", c.suture.is_some()),
+        ] {
+            if set {
+                ctx.err(
+                    &p.key(field),
+                    format!("`{field}` is only for kind = \"neochord\""),
+                );
+            }
+        }
+        let cp = p.key("cross_section_mm2");
+        cross_section = match c.cross_section_mm2 {
+            None => {
+                ctx.err(
+                    &cp,
+                    "a native chorda needs `cross_section_mm2` (it selects the Table 2 row)",
+                );
+                0.0
+            }
+            Some(s) => {
+                ctx.range(&cp, s, 0.0, 20.0, true, "mm²");
+                s
+            }
+        };
+        critical_n = critical_force(cross_section, tissue);
+        suture = None;
+        let law = c.law.unwrap_or(LawName::Table1);
+        if law != LawName::Linear && c.stiffness_n_per_mm.is_some() {
+            ctx.err(
+                &p.key("stiffness_n_per_mm"),
+                "`stiffness_n_per_mm` is only for law = \"linear\"",
+            );
+        }
+        if law != LawName::FiveElement && c.five_element.is_some() {
+            ctx.err(
+                &p.key("five_element"),
+                "`five_element` is only for law = \"five_element\"",
+            );
+        }
+        match law {
+            LawName::Table1 => {}
+            LawName::Linear => {
+                let kp = p.key("stiffness_n_per_mm");
+                match &c.stiffness_n_per_mm {
+                    None => ctx.err(&kp, "law = \"linear\" needs `stiffness_n_per_mm` (one value, or one per segment)"),
+                    Some(OneOrMany::One(v)) => {
+                        if ctx.range(&kp, *v, 0.0, 1e4, true, "N/mm") {
+                            laws.iter_mut().for_each(|l| *l = SegmentLaw::Linear { c: *v });
+                        }
+                    }
+                    Some(OneOrMany::Many(vs)) => {
+                        if vs.len() != nseg {
+                            ctx.err(&kp, format!("{} stiffnesses for {nseg} segments", vs.len()));
+                        } else {
+                            for (k, v) in vs.iter().enumerate() {
+                                if ctx.range(&kp.idx(k), *v, 0.0, 1e4, true, "N/mm") {
+                                    laws[k] = SegmentLaw::Linear { c: *v };
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            LawName::FiveElement => {
+                let fp = p.key("five_element");
+                match &c.five_element {
+                    None => ctx.err(
+                        &fp,
+                        "law = \"five_element\" needs `five_element = { ep, e1, e2, eta1, eta2 }`",
+                    ),
+                    Some(f) => {
+                        let mut ok = true;
+                        for (n, v) in [("ep", f.ep), ("e1", f.e1), ("e2", f.e2)] {
+                            ok &= ctx.range(&fp.key(n), v, 0.0, 1e4, false, "N/mm");
+                        }
+                        for (n, v) in [("eta1", f.eta1), ("eta2", f.eta2)] {
+                            ok &= ctx.range(&fp.key(n), v, 0.0, 1e6, true, "N·s/mm");
+                        }
+                        if ok && f.ep + f.e1 + f.e2 <= 0.0 {
+                            ctx.err(&fp, "ep + e1 + e2 must be positive");
+                            ok = false;
+                        }
+                        if ok {
+                            let fpar = FiveParams {
+                                ep: f.ep,
+                                e1: f.e1,
+                                e2: f.e2,
+                                eta1: f.eta1,
+                                eta2: f.eta2,
+                            };
+                            laws.iter_mut()
+                                .for_each(|l| *l = SegmentLaw::FiveElement(fpar));
+                        }
+                    }
+                }
+            }
+        }
+        if let Some(rs) = &c.rest_mm {
+            let rp = p.key("rest_mm");
+            if rs.len() != nseg {
+                ctx.err(
+                    &rp,
+                    format!("{} rest lengths for {nseg} segments", rs.len()),
+                );
+            } else {
+                for (k, v) in rs.iter().enumerate() {
+                    if ctx.range(&rp.idx(k), *v, 0.0, COORD_LIMIT_MM, true, "mm") {
+                        rest[k] = *v;
+                    }
+                }
+            }
+        }
+    }
+    for k in 0..nseg {
+        if ref_len(k) < 1e-6 {
+            ctx.err(
+                &sp.idx(k),
+                "segment has zero length in the reference geometry",
+            );
+        }
+    }
+    if ctx.issues.len() != n0 {
+        return None;
+    }
+    let segments = (0..nseg)
+        .map(|k| Segment {
+            from: ends[k].0,
+            to: ends[k].1,
+            rest_mm: rest[k],
+            law: laws[k],
+            cut: cut[k],
+        })
+        .collect();
+    Some(Chorda {
+        name: c.name.clone(),
+        kind: c.kind,
+        inner,
+        segments,
+        cross_section_mm2: cross_section,
+        tissue,
+        state,
+        suture,
+        critical_n,
+    })
+}
+
+fn pos_of(case: &Case, inner: &[(String, Vec2)], r: PointRef) -> Vec2 {
+    match r {
+        PointRef::Inner(i) => inner[i].1,
+        PointRef::Leaflet { side, node } => case.leaflet(side).nodes[node],
+        PointRef::Papillary(i) => case.papillary[i].pos,
+    }
+}
+
+fn build_suture(s: Option<&RawSuture>, p: &FieldPath, ctx: &mut Ctx, allow_limit: bool) -> Suture {
+    let mut out = Suture::default();
+    if let Some(s) = s {
+        if let Some(d) = s.diameter_mm {
+            ctx.range(&p.key("diameter_mm"), d, 0.0, 5.0, true, "mm");
+            out.diameter_mm = d;
+        }
+        if let Some(m) = s.modulus_mpa {
+            ctx.range(&p.key("modulus_mpa"), m, 0.0, 1e5, true, "MPa");
+            out.modulus_mpa = m;
+        }
+        if let Some(l) = s.limit_n {
+            if !allow_limit {
+                ctx.err(&p.key("limit_n"), "`limit_n` does not apply here");
+            }
+            ctx.range(&p.key("limit_n"), l, 0.0, 1e4, true, "N");
+            out.limit_n = l;
+        }
+    }
+    out
+}
+
+fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option<Plan> {
+    let mut plan = Plan::default();
+    if let Some(n) = rp.max_neochordae {
+        if !(0..=8).contains(&n) {
+            ctx.err(
+                &p.key("max_neochordae"),
+                format!("{n} is out of range: expected 0 to 8"),
+            );
+        } else {
+            plan.max_neochordae = n as usize;
+        }
+    }
+    let ap = p.key("attach");
+    if rp.attach.is_empty() {
+        ctx.err(&ap, "at least one candidate attachment node is required");
+    }
+    for (k, a) in rp.attach.iter().enumerate() {
+        match parse_leaflet_node(a) {
+            Some((side, node)) if node >= 1 && node <= case.leaflet(side).links => {
+                if plan.attach.contains(&(side, node)) {
+                    ctx.err(&ap.idx(k), format!("`{a}` is listed twice"));
+                }
+                plan.attach.push((side, node));
+            }
+            Some((side, node)) if node == 0 => {
+                let _ = side;
+                ctx.err(
+                    &ap.idx(k),
+                    format!(
+                        "`{a}` is the annulus hinge: a neochord is sewn to a leaflet node 1 or more"
+                    ),
+                );
+            }
+            Some((side, _)) => ctx.err(
+                &ap.idx(k),
+                format!(
+                    "`{a}` does not exist: {} has nodes 1 to {}",
+                    side.as_str(),
+                    case.leaflet(side).links
+                ),
+            ),
+            None => ctx.err(
+                &ap.idx(k),
+                format!("`{a}` is not a leaflet node (AL:k or PL:k)"),
+            ),
+        }
+    }
+    let anp = p.key("anchor");
+    if rp.anchor.is_empty() {
+        ctx.err(
+            &anp,
+            "at least one candidate anchor (papillary tip) is required",
+        );
+    }
+    for (k, a) in rp.anchor.iter().enumerate() {
+        match case.papillary_index(a) {
+            Some(i) => {
+                if plan.anchor.contains(&i) {
+                    ctx.err(&anp.idx(k), format!("`{a}` is listed twice"));
+                }
+                plan.anchor.push(i);
+            }
+            None => ctx.err(&anp.idx(k), format!("`{a}` is not a papillary tip")),
+        }
+    }
+    if let Some([lo, hi]) = rp.length_mm {
+        let lp = p.key("length_mm");
+        let ok0 = ctx.range(&lp.idx(0), lo, 0.0, COORD_LIMIT_MM, true, "mm");
+        let ok1 = ctx.range(&lp.idx(1), hi, 0.0, COORD_LIMIT_MM, true, "mm");
+        if ok0 && ok1 && lo >= hi {
+            ctx.err(
+                &lp,
+                format!("[{lo}, {hi}]: the lower bound must be below the upper"),
+            );
+        }
+        plan.length_mm = (lo, hi);
+    }
+    plan.suture = build_suture(rp.suture.as_ref(), &p.key("suture"), ctx, true);
+    if let Some(mc) = &rp.may_cut {
+        for (k, s) in mc.iter().enumerate() {
+            let ep = p.key("may_cut").idx(k);
+            let parsed = s.rsplit_once('/').and_then(|(c, i)| {
+                let ci = case.chordae.iter().position(|ch| ch.name == c)?;
+                let si: usize = i.parse().ok()?;
+                Some((ci, si))
+            });
+            match parsed {
+                Some((ci, si)) if si < case.chordae[ci].segments.len() => {
+                    if case.chordae[ci].kind == ChordaKind::Neochord {
+                        ctx.err(
+                            &ep,
+                            format!("`{s}` is a neochord: only native segments can be cut"),
+                        );
+                    }
+                    let r = SegmentRef {
+                        chorda: ci,
+                        segment: si,
+                    };
+                    if plan.may_cut.contains(&r) {
+                        ctx.err(&ep, format!("`{s}` is listed twice"));
+                    }
+                    plan.may_cut.push(r);
+                }
+                Some((ci, si)) => ctx.err(
+                    &ep,
+                    format!(
+                        "`{s}`: chorda `{}` has segments 0 to {}, not {si}",
+                        case.chordae[ci].name,
+                        case.chordae[ci].segments.len() - 1
+                    ),
+                ),
+                None => ctx.err(
+                    &ep,
+                    format!("`{s}` is not CHORDA/segment-index of a chorda in this case"),
+                ),
+            }
+        }
+    }
+    if let Some(v) = rp.safety_factor {
+        ctx.range(&p.key("safety_factor"), v, 1.0, 100.0, false, "");
+        plan.safety_factor = v;
+    }
+    if let Some(v) = rp.tissue_limits {
+        plan.tissue_limits = v;
+    }
+    if let Some(v) = rp.coaptation_min_mm {
+        ctx.range(&p.key("coaptation_min_mm"), v, 0.0, 50.0, false, "mm");
+        plan.coaptation_min_mm = v;
+    }
+    if let Some(v) = rp.prolapse_max_mm {
+        ctx.range(&p.key("prolapse_max_mm"), v, -50.0, 50.0, false, "mm");
+        plan.prolapse_max_mm = v;
+    }
+    if let Some(v) = rp.length_tolerance_mm {
+        ctx.range(&p.key("length_tolerance_mm"), v, 0.0, 20.0, false, "mm");
+        plan.length_tolerance_mm = v;
+    }
+    if let Some(v) = rp.objective {
+        plan.objective = v;
+    }
+    if let Some(w) = &rp.weights {
+        let wp = p.key("weights");
+        let pw = w.peak.unwrap_or(1.0);
+        let uw = w.uniform.unwrap_or(0.5);
+        ctx.range(&wp.key("peak"), pw, 0.0, 1e6, false, "");
+        ctx.range(&wp.key("uniform"), uw, 0.0, 1e6, false, "");
+        plan.weights = (pw, uw);
+    }
+    if let Some(t) = rp.top {
+        if !(1..=10000).contains(&t) {
+            ctx.err(
+                &p.key("top"),
+                format!("{t} is out of range: expected 1 to 10000"),
+            );
+        } else {
+            plan.top = t as usize;
+        }
+    }
+    Some(plan)
+}

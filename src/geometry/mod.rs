@@ -1,0 +1,8 @@
+//! Geometry of the slice: leaflet chains from digitised points (B-spline
+//! fitting and equal arc-length resampling, thesis section 7).
+
+pub mod bspline;
+pub mod leaflet;
+
+pub use bspline::BSpline;
+pub use leaflet::resample_leaflet;

@@ -1,0 +1,15 @@
+//! The simulator: network assembly, residual and Jacobian, Newton, the
+//! convex cross-check with clarabel, and the two simulation modes.
+
+pub mod convex;
+pub mod kernels;
+pub mod kinematic;
+pub mod mechanical;
+pub mod network;
+pub mod newton;
+pub mod results;
+pub mod simulate;
+pub mod status;
+
+pub use network::{Mode, Network, Workspace};
+pub use status::{SolveReport, Status};

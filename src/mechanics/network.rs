@@ -1,0 +1,540 @@
+//! One network assembly for both simulation modes: nodes, chorda segments,
+//! leaflet links, bending springs, follower pressure and contact; a residual
+//! (the net force on every free node) and its analytic Jacobian.
+//!
+//! The residual of a free node is the sum of the forces acting on it; the
+//! equilibrium is `r = 0` (eq. 3.12 for chordae inner nodes; the quasi-static
+//! balance of the leaflet nodes in the mechanical mode).
+
+use super::kernels;
+use crate::case::{Case, ChordaKind, PointRef, Side};
+use crate::tissue::SegmentLaw;
+use crate::{Real, Vec2};
+use nalgebra::{DMatrix, DVector, Matrix2};
+
+/// Which points are unknown.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Paper section 4: leaflets and tips prescribed, chordae inner nodes free.
+    Kinematic,
+    /// Forward: hinges and tips prescribed, leaflet nodes and inner nodes free.
+    Mechanical,
+}
+
+impl Mode {
+    /// "kinematic" or "mechanical".
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Mode::Kinematic => "kinematic",
+            Mode::Mechanical => "mechanical",
+        }
+    }
+}
+
+/// Sentinel of a prescribed node in [`Network::dof`].
+pub const FIXED: u32 = u32::MAX;
+
+/// A tension-only chorda segment between two global nodes.
+#[derive(Clone, Debug)]
+pub struct ChordSeg {
+    /// Index of the chorda in [`Network::chordae`].
+    pub chorda: usize,
+    /// Segment index within its chorda.
+    pub index: usize,
+    /// First end (global node).
+    pub a: u32,
+    /// Second end (global node).
+    pub b: u32,
+    /// Rest length l0, mm.
+    pub rest: Real,
+    /// The static law.
+    pub law: SegmentLaw,
+    /// False when cut or when its chorda is ruptured.
+    pub active: bool,
+}
+
+/// A chorda as the network reports it.
+#[derive(Clone, Debug)]
+pub struct ChordaInfo {
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: ChordaKind,
+    /// Critical force F* (or the suture limit), N.
+    pub critical_n: Real,
+    /// Ruptured (carries nothing).
+    pub ruptured: bool,
+    /// Its segments in [`Network::segments`].
+    pub segments: std::ops::Range<usize>,
+}
+
+/// A leaflet link: an axial spring in tension and compression.
+#[derive(Clone, Copy, Debug)]
+pub struct Link {
+    /// Node nearer the hinge.
+    pub a: u32,
+    /// Node nearer the free edge.
+    pub b: u32,
+    /// Rest length L0, mm.
+    pub rest: Real,
+    /// k_a = E t w / L0, N/mm.
+    pub ka: Real,
+    /// +1: normal toward the atrium is the tangent turned counter-clockwise;
+    /// -1: clockwise.
+    pub normal_sign: Real,
+}
+
+/// A rotational spring at an interior leaflet node.
+#[derive(Clone, Copy, Debug)]
+pub struct Bend {
+    /// Previous node.
+    pub a: u32,
+    /// The joint.
+    pub i: u32,
+    /// Next node.
+    pub b: u32,
+    /// k_b = E w t³ / (12 Lm), N·mm/rad.
+    pub kb: Real,
+    /// Turning angle in the reference geometry, rad.
+    pub phi0: Real,
+}
+
+/// Contact between the two leaflets (penalty).
+#[derive(Clone, Debug)]
+pub struct Contact {
+    /// Gap g = (t_AL + t_PL) / 2, mm.
+    pub gap: Real,
+    /// Penalty stiffness k_c, N/mm.
+    pub kc: Real,
+    /// Nodes of each leaflet, hinge first (AL, PL).
+    pub chains: [Vec<u32>; 2],
+}
+
+/// The assembled network of one case.
+#[derive(Clone, Debug)]
+pub struct Network {
+    /// Mode the free set was built for.
+    pub mode: Mode,
+    /// Global node names (`AL:3`, `PMA`, `A-basal/b`).
+    pub names: Vec<String>,
+    /// Reference positions, mm.
+    pub ref_pos: Vec<Vec2>,
+    /// Block index (2 unknowns each) of a free node, or [`FIXED`].
+    pub dof: Vec<u32>,
+    /// Free nodes in block order.
+    pub free_nodes: Vec<u32>,
+    /// Every chorda segment (inactive ones carry nothing).
+    pub segments: Vec<ChordSeg>,
+    /// Chordae, in case order.
+    pub chordae: Vec<ChordaInfo>,
+    /// Leaflet links (mechanical mode only).
+    pub links: Vec<Link>,
+    /// Bending springs (mechanical mode only).
+    pub bends: Vec<Bend>,
+    /// Contact (mechanical mode only).
+    pub contact: Option<Contact>,
+    /// Slice width w, mm.
+    pub width_mm: Real,
+    /// Global node of each leaflet's nodes (AL, PL).
+    pub leaflet_nodes: [Vec<u32>; 2],
+    /// Global node of each papillary tip.
+    pub papillary_nodes: Vec<u32>,
+    /// Thickness of each leaflet (AL, PL), mm.
+    pub thickness_mm: [Real; 2],
+}
+
+/// Scratch for assembly and Newton: reused across solves, never serialised.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    /// Residual, 2 per free node.
+    pub r: DVector<Real>,
+    /// Jacobian dr/dq.
+    pub jac: DMatrix<Real>,
+    /// Newton step.
+    pub dq: DVector<Real>,
+    /// Positions at a trial point of the line search.
+    pub trial: Vec<Vec2>,
+}
+
+impl Workspace {
+    /// A workspace sized for `net`.
+    pub fn new(net: &Network) -> Self {
+        let n = 2 * net.free_nodes.len();
+        Self {
+            r: DVector::zeros(n),
+            jac: DMatrix::zeros(n, n),
+            dq: DVector::zeros(n),
+            trial: net.ref_pos.clone(),
+        }
+    }
+
+    /// Resizes after the network gained or lost free nodes or nodes.
+    pub fn fit(&mut self, net: &Network) {
+        let n = 2 * net.free_nodes.len();
+        if self.r.len() != n {
+            *self = Self::new(net);
+        }
+        if self.trial.len() != net.ref_pos.len() {
+            self.trial = net.ref_pos.clone();
+        }
+    }
+}
+
+impl Network {
+    /// Builds the network of `case` for `mode`.
+    pub fn build(case: &Case, mode: Mode) -> Self {
+        let mut names = Vec::new();
+        let mut ref_pos = Vec::new();
+        let mut leaflet_nodes: [Vec<u32>; 2] = [Vec::new(), Vec::new()];
+        for side in Side::BOTH {
+            for (k, p) in case.leaflet(side).nodes.iter().enumerate() {
+                leaflet_nodes[side as usize].push(names.len() as u32);
+                names.push(format!("{}:{}", side.as_str(), k));
+                ref_pos.push(*p);
+            }
+        }
+        let mut papillary_nodes = Vec::new();
+        for p in &case.papillary {
+            papillary_nodes.push(names.len() as u32);
+            names.push(p.name.clone());
+            ref_pos.push(p.pos);
+        }
+        let mut segments = Vec::new();
+        let mut chordae = Vec::new();
+        let mut inner_free = Vec::new();
+        for (ci, c) in case.chordae.iter().enumerate() {
+            let base = names.len() as u32;
+            for (n, p) in &c.inner {
+                names.push(format!("{}/{}", c.name, n));
+                ref_pos.push(*p);
+                inner_free.push(false);
+            }
+            let gid = |r: PointRef| -> u32 {
+                match r {
+                    PointRef::Leaflet { side, node } => leaflet_nodes[side as usize][node],
+                    PointRef::Papillary(i) => papillary_nodes[i],
+                    PointRef::Inner(i) => base + i as u32,
+                }
+            };
+            let start = segments.len();
+            for (k, s) in c.segments.iter().enumerate() {
+                let active = c.intact() && !s.cut;
+                let (a, b) = (gid(s.from), gid(s.to));
+                if active {
+                    for g in [a, b] {
+                        if g >= base && g < base + c.inner.len() as u32 {
+                            let first_inner = inner_free.len() - c.inner.len();
+                            inner_free[first_inner + (g - base) as usize] = true;
+                        }
+                    }
+                }
+                segments.push(ChordSeg {
+                    chorda: ci,
+                    index: k,
+                    a,
+                    b,
+                    rest: s.rest_mm,
+                    law: s.law,
+                    active,
+                });
+            }
+            chordae.push(ChordaInfo {
+                name: c.name.clone(),
+                kind: c.kind,
+                critical_n: c.critical_n,
+                ruptured: !c.intact(),
+                segments: start..segments.len(),
+            });
+        }
+        let n_fixed_prefix = names.len() - inner_free.len();
+        let mut free = vec![false; names.len()];
+        for (k, f) in inner_free.iter().enumerate() {
+            free[n_fixed_prefix + k] = *f;
+        }
+        let width = case.slice.width_mm;
+        let mut links = Vec::new();
+        let mut bends = Vec::new();
+        let mut contact = None;
+        if mode == Mode::Mechanical {
+            let hinge_x = [
+                case.leaflet(Side::AL).nodes[0].x,
+                case.leaflet(Side::PL).nodes[0].x,
+            ];
+            for side in Side::BOTH {
+                let l = case.leaflet(side);
+                let ids = &leaflet_nodes[side as usize];
+                for &g in &ids[1..] {
+                    free[g as usize] = true;
+                }
+                // The leaflet whose hinge has the smaller x turns its tangent
+                // counter-clockwise toward the atrium (model.md).
+                let me = hinge_x[side as usize];
+                let other = hinge_x[side.other() as usize];
+                let normal_sign = if me < other || (me == other && side == Side::AL) {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let e = l.modulus_mpa;
+                let t = l.thickness_mm;
+                let rests: Vec<Real> = l.nodes.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
+                for k in 0..l.links {
+                    links.push(Link {
+                        a: ids[k],
+                        b: ids[k + 1],
+                        rest: rests[k],
+                        ka: e * t * width / rests[k],
+                        normal_sign,
+                    });
+                }
+                for k in 1..l.links {
+                    let lm = 0.5 * (rests[k - 1] + rests[k]);
+                    let phi0 = crate::geometry::leaflet::turning_angle(
+                        l.nodes[k] - l.nodes[k - 1],
+                        l.nodes[k + 1] - l.nodes[k],
+                    );
+                    bends.push(Bend {
+                        a: ids[k - 1],
+                        i: ids[k],
+                        b: ids[k + 1],
+                        kb: e * width * t.powi(3) / (12.0 * lm),
+                        phi0,
+                    });
+                }
+            }
+            let ka_min = links.iter().map(|l| l.ka).fold(Real::INFINITY, Real::min);
+            contact = Some(Contact {
+                gap: 0.5
+                    * (case.leaflet(Side::AL).thickness_mm + case.leaflet(Side::PL).thickness_mm),
+                kc: 10.0 * ka_min,
+                chains: leaflet_nodes.clone(),
+            });
+        }
+        let mut dof = vec![FIXED; names.len()];
+        let mut free_nodes = Vec::new();
+        for (g, f) in free.iter().enumerate() {
+            if *f {
+                dof[g] = free_nodes.len() as u32;
+                free_nodes.push(g as u32);
+            }
+        }
+        Network {
+            mode,
+            names,
+            ref_pos,
+            dof,
+            free_nodes,
+            segments,
+            chordae,
+            links,
+            bends,
+            contact,
+            width_mm: width,
+            leaflet_nodes,
+            papillary_nodes,
+            thickness_mm: [
+                case.leaflet(Side::AL).thickness_mm,
+                case.leaflet(Side::PL).thickness_mm,
+            ],
+        }
+    }
+
+    /// Number of unknowns (2 per free node).
+    pub fn n_unknowns(&self) -> usize {
+        2 * self.free_nodes.len()
+    }
+
+    /// Global node index by name.
+    pub fn node(&self, name: &str) -> Option<u32> {
+        self.names.iter().position(|n| n == name).map(|i| i as u32)
+    }
+
+    /// Adds a neochord from node `anchor` to node `attach` with rest length
+    /// `length_mm` and stiffness `c`; returns its chorda index.
+    pub fn add_neochord(
+        &mut self,
+        name: String,
+        anchor: u32,
+        attach: u32,
+        length_mm: Real,
+        c: Real,
+        limit_n: Real,
+    ) -> usize {
+        let ci = self.chordae.len();
+        let s = self.segments.len();
+        self.segments.push(ChordSeg {
+            chorda: ci,
+            index: 0,
+            a: anchor,
+            b: attach,
+            rest: length_mm,
+            law: SegmentLaw::Linear { c },
+            active: true,
+        });
+        self.chordae.push(ChordaInfo {
+            name,
+            kind: ChordaKind::Neochord,
+            critical_n: limit_n,
+            ruptured: false,
+            segments: s..s + 1,
+        });
+        ci
+    }
+
+    /// Assembles the residual at positions `x` and pressure `dp` (N/mm²)
+    /// into `ws.r`, and the Jacobian into `ws.jac` when `jacobian`. Returns
+    /// the largest force imbalance at a free node, N.
+    pub fn assemble(&self, x: &[Vec2], dp: Real, jacobian: bool, ws: &mut Workspace) -> Real {
+        ws.r.fill(0.0);
+        if jacobian {
+            ws.jac.fill(0.0);
+        }
+        let mut asm = Asm {
+            dof: &self.dof,
+            r: &mut ws.r,
+            jac: if jacobian { Some(&mut ws.jac) } else { None },
+        };
+        for s in &self.segments {
+            if !s.active {
+                continue;
+            }
+            let (a, b) = (s.a as usize, s.b as usize);
+            if self.dof[a] == FIXED && self.dof[b] == FIXED {
+                continue;
+            }
+            let d = x[b] - x[a];
+            let l = d.norm();
+            let (f, k) = s.law.static_tension(l - s.rest);
+            if f == 0.0 && k == 0.0 {
+                continue;
+            }
+            axial(&mut asm, a, b, d, l, f, k);
+        }
+        for lk in &self.links {
+            let (a, b) = (lk.a as usize, lk.b as usize);
+            let d = x[b] - x[a];
+            let l = d.norm();
+            axial(&mut asm, a, b, d, l, lk.ka * (l - lk.rest), lk.ka);
+        }
+        for bd in &self.bends {
+            let ids = [bd.a as usize, bd.i as usize, bd.b as usize];
+            let (f, k) = kernels::bending(x[ids[0]], x[ids[1]], x[ids[2]], bd.kb, bd.phi0);
+            for n in 0..3 {
+                asm.force(ids[n], f[n]);
+                if asm.jac.is_some() {
+                    for m in 0..3 {
+                        asm.block(ids[n], ids[m], &k[n][m]);
+                    }
+                }
+            }
+        }
+        if dp != 0.0 {
+            let rot = Matrix2::new(0.0, -1.0, 1.0, 0.0);
+            for lk in &self.links {
+                let (a, b) = (lk.a as usize, lk.b as usize);
+                let q = 0.5 * dp * self.width_mm * lk.normal_sign;
+                let f = rot * (x[b] - x[a]) * q;
+                asm.force(a, f);
+                asm.force(b, f);
+                if asm.jac.is_some() {
+                    let kq = rot * q;
+                    for n in [a, b] {
+                        asm.block(n, b, &kq);
+                        asm.block(n, a, &(-kq));
+                    }
+                }
+            }
+        }
+        if let Some(c) = &self.contact {
+            for side in 0..2 {
+                let nodes = &c.chains[side];
+                let other = &c.chains[1 - side];
+                for &p in &nodes[1..] {
+                    let p = p as usize;
+                    for w in other.windows(2) {
+                        let (a, b) = (w[0] as usize, w[1] as usize);
+                        if let Some((f, k)) =
+                            kernels::contact(x[p], x[a], x[b], c.gap, c.kc, asm.jac.is_some())
+                        {
+                            let ids = [p, a, b];
+                            for n in 0..3 {
+                                asm.force(ids[n], f[n]);
+                                if asm.jac.is_some() {
+                                    for m in 0..3 {
+                                        asm.block(ids[n], ids[m], &k[n][m]);
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        max_node_norm(&ws.r)
+    }
+}
+
+/// Largest Euclidean norm of a 2-block of `r`.
+pub fn max_node_norm(r: &DVector<Real>) -> Real {
+    let mut m: Real = 0.0;
+    for k in 0..r.len() / 2 {
+        let v = (r[2 * k] * r[2 * k] + r[2 * k + 1] * r[2 * k + 1]).sqrt();
+        if v > m || v.is_nan() {
+            m = if v.is_nan() { Real::NAN } else { v };
+            if v.is_nan() {
+                return m;
+            }
+        }
+    }
+    m
+}
+
+struct Asm<'a> {
+    dof: &'a [u32],
+    r: &'a mut DVector<Real>,
+    jac: Option<&'a mut DMatrix<Real>>,
+}
+
+impl Asm<'_> {
+    #[inline]
+    fn force(&mut self, n: usize, f: Vec2) {
+        let d = self.dof[n];
+        if d != FIXED {
+            let i = 2 * d as usize;
+            self.r[i] += f.x;
+            self.r[i + 1] += f.y;
+        }
+    }
+
+    /// Adds d(force on n)/d(x_m).
+    #[inline]
+    fn block(&mut self, n: usize, m: usize, k: &Matrix2<Real>) {
+        let (dn, dm) = (self.dof[n], self.dof[m]);
+        if dn == FIXED || dm == FIXED {
+            return;
+        }
+        if let Some(j) = self.jac.as_deref_mut() {
+            let (i, c) = (2 * dn as usize, 2 * dm as usize);
+            j[(i, c)] += k[(0, 0)];
+            j[(i, c + 1)] += k[(0, 1)];
+            j[(i + 1, c)] += k[(1, 0)];
+            j[(i + 1, c + 1)] += k[(1, 1)];
+        }
+    }
+}
+
+/// An axial member a-b with tension `f` and tangent `k` = dF/dl.
+#[inline]
+fn axial(asm: &mut Asm, a: usize, b: usize, d: Vec2, l: Real, f: Real, k: Real) {
+    let u = d / l;
+    let fu = u * f;
+    asm.force(a, fu);
+    asm.force(b, -fu);
+    if asm.jac.is_some() {
+        let kk = kernels::axial_stiffness(u, l, f, k);
+        asm.block(a, b, &kk);
+        asm.block(a, a, &(-kk));
+        asm.block(b, a, &kk);
+        asm.block(b, b, &(-kk));
+    }
+}

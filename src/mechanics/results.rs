@@ -1,0 +1,255 @@
+//! Numbers read off a solved state: segment and chorda forces, utilisation,
+//! coaptation, prolapse, and the summary of case-format.md.
+
+use super::network::Network;
+use crate::case::ChordaKind;
+use crate::{Real, Vec2};
+
+/// One segment at the solved state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentState {
+    /// Chorda index.
+    pub chorda: usize,
+    /// Segment index within the chorda.
+    pub index: usize,
+    /// First end (local name: inner nodes without the chorda prefix).
+    pub from: String,
+    /// Second end.
+    pub to: String,
+    /// Current length, mm.
+    pub length_mm: Real,
+    /// Rest length, mm.
+    pub rest_mm: Real,
+    /// Tension, N (0 when slack, cut or ruptured).
+    pub force_n: Real,
+    /// False when cut or ruptured.
+    pub active: bool,
+}
+
+/// One chorda at the solved state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChordaState {
+    /// Name.
+    pub name: String,
+    /// Kind.
+    pub kind: ChordaKind,
+    /// Its largest segment force, N.
+    pub force_n: Real,
+    /// Critical force F*, N.
+    pub critical_n: Real,
+    /// force / critical.
+    pub utilisation: Real,
+    /// Ruptured.
+    pub ruptured: bool,
+}
+
+/// The state of the valve at one time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Time, s.
+    pub t_s: Real,
+    /// Transmitral pressure, mmHg.
+    pub dp_mmhg: Real,
+    /// Largest force imbalance at a free node, N.
+    pub residual_n: Real,
+    /// Every named point, in network order.
+    pub points: Vec<(String, Vec2)>,
+    /// Every segment.
+    pub segments: Vec<SegmentState>,
+    /// Every chorda.
+    pub chordae: Vec<ChordaState>,
+    /// Coaptation length, mm.
+    pub coaptation_mm: Real,
+    /// Prolapse height above the hinge line toward the atrium, mm.
+    pub prolapse_mm: Real,
+}
+
+/// Summary over a run (case-format.md).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    /// Largest chorda force, N.
+    pub peak_force_n: Real,
+    /// The chorda that carries it.
+    pub peak_chorda: String,
+    /// Largest F/F*.
+    pub max_utilisation: Real,
+    /// Coefficient of variation (population std / mean) of the peak forces
+    /// of the chordae that carry load (peak force above 1e-9 N).
+    pub cv: Real,
+    /// Coaptation at the frame of peak force, mm.
+    pub coaptation_mm: Real,
+    /// Largest prolapse over the frames, mm.
+    pub prolapse_mm: Real,
+}
+
+/// Forces below this (N) count as "carries no load" in cv.
+pub const LOADED_N: Real = 1e-9;
+
+fn local_name(net: &Network, g: u32, chorda: &str) -> String {
+    let n = &net.names[g as usize];
+    match n.strip_prefix(chorda).and_then(|r| r.strip_prefix('/')) {
+        Some(local) => local.to_string(),
+        None => n.clone(),
+    }
+}
+
+/// Segment tension at positions `x`.
+pub fn segment_force(net: &Network, k: usize, x: &[Vec2]) -> Real {
+    let s = &net.segments[k];
+    if !s.active {
+        return 0.0;
+    }
+    let l = (x[s.b as usize] - x[s.a as usize]).norm();
+    s.law.static_tension(l - s.rest).0
+}
+
+/// Reads the frame off positions `x` with segment forces `forces`.
+pub fn frame(
+    net: &Network,
+    x: &[Vec2],
+    forces: &[Real],
+    t_s: Real,
+    dp_mmhg: Real,
+    residual_n: Real,
+) -> Frame {
+    let points = net.names.iter().cloned().zip(x.iter().copied()).collect();
+    let segments: Vec<SegmentState> = net
+        .segments
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let cname = &net.chordae[s.chorda].name;
+            SegmentState {
+                chorda: s.chorda,
+                index: s.index,
+                from: local_name(net, s.a, cname),
+                to: local_name(net, s.b, cname),
+                length_mm: (x[s.b as usize] - x[s.a as usize]).norm(),
+                rest_mm: s.rest,
+                force_n: forces[k],
+                active: s.active,
+            }
+        })
+        .collect();
+    let chordae = net
+        .chordae
+        .iter()
+        .map(|c| {
+            let f = c.segments.clone().map(|k| forces[k]).fold(0.0, Real::max);
+            ChordaState {
+                name: c.name.clone(),
+                kind: c.kind,
+                force_n: f,
+                critical_n: c.critical_n,
+                utilisation: f / c.critical_n,
+                ruptured: c.ruptured,
+            }
+        })
+        .collect();
+    let (coaptation_mm, prolapse_mm) = closure(net, x);
+    Frame {
+        t_s,
+        dp_mmhg,
+        residual_n,
+        points,
+        segments,
+        chordae,
+        coaptation_mm,
+        prolapse_mm,
+    }
+}
+
+/// Static forces of every segment at `x`.
+pub fn static_forces(net: &Network, x: &[Vec2]) -> Vec<Real> {
+    (0..net.segments.len())
+        .map(|k| segment_force(net, k, x))
+        .collect()
+}
+
+/// Distance from `p` to the segment a-b.
+pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
+    let e = b - a;
+    let ee = e.norm_squared();
+    let s = if ee > 0.0 {
+        ((p - a).dot(&e) / ee).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - a - e * s).norm()
+}
+
+/// Coaptation length and prolapse (model.md): the summed length of AL links
+/// whose midpoint lies within 1.05 g of the PL; the height of the highest
+/// leaflet node, hinges excluded, above the hinge line toward the atrium.
+pub fn closure(net: &Network, x: &[Vec2]) -> (Real, Real) {
+    let gap = 0.5 * (net.thickness_mm[0] + net.thickness_mm[1]);
+    let al = &net.leaflet_nodes[0];
+    let pl = &net.leaflet_nodes[1];
+    let mut coapt = 0.0;
+    for w in al.windows(2) {
+        let (a, b) = (x[w[0] as usize], x[w[1] as usize]);
+        let mid = (a + b) * 0.5;
+        let d = pl
+            .windows(2)
+            .map(|v| point_segment_distance(mid, x[v[0] as usize], x[v[1] as usize]))
+            .fold(Real::INFINITY, Real::min);
+        if d <= 1.05 * gap {
+            coapt += (b - a).norm();
+        }
+    }
+    let h0 = x[al[0] as usize];
+    let h1 = x[pl[0] as usize];
+    let t = h1 - h0;
+    let mut n = Vec2::new(-t.y, t.x);
+    if n.y < 0.0 {
+        n = -n;
+    }
+    let n = n / n.norm().max(1e-300);
+    let prolapse = al[1..]
+        .iter()
+        .chain(pl[1..].iter())
+        .map(|&g| (x[g as usize] - h0).dot(&n))
+        .fold(Real::NEG_INFINITY, Real::max);
+    (coapt, prolapse)
+}
+
+/// Coefficient of variation (population std / mean) of the loaded values.
+pub fn cv(values: impl Iterator<Item = Real>) -> Real {
+    let v: Vec<Real> = values.filter(|f| *f > LOADED_N).collect();
+    if v.len() < 2 {
+        return 0.0;
+    }
+    let mean = v.iter().sum::<Real>() / v.len() as Real;
+    let var = v.iter().map(|f| (f - mean).powi(2)).sum::<Real>() / v.len() as Real;
+    var.sqrt() / mean
+}
+
+/// Summary of frames: peaks over time and chordae.
+pub fn summary(frames: &[Frame]) -> Summary {
+    let nchord = frames.first().map(|f| f.chordae.len()).unwrap_or(0);
+    let mut peaks = vec![0.0; nchord];
+    let mut best = (0.0, String::new(), 0usize);
+    let mut umax: Real = 0.0;
+    let mut prolapse = Real::NEG_INFINITY;
+    for (fi, f) in frames.iter().enumerate() {
+        for (k, c) in f.chordae.iter().enumerate() {
+            peaks[k] = Real::max(peaks[k], c.force_n);
+            if c.force_n > best.0 || best.1.is_empty() {
+                if c.force_n > best.0 || (best.1.is_empty() && fi == 0 && k == 0) {
+                    best = (c.force_n, c.name.clone(), fi);
+                }
+            }
+            umax = umax.max(c.utilisation);
+        }
+        prolapse = prolapse.max(f.prolapse_mm);
+    }
+    let coapt = frames.get(best.2).map(|f| f.coaptation_mm).unwrap_or(0.0);
+    Summary {
+        peak_force_n: best.0,
+        peak_chorda: best.1,
+        max_utilisation: umax,
+        cv: cv(peaks.into_iter()),
+        coaptation_mm: coapt,
+        prolapse_mm: if prolapse.is_finite() { prolapse } else { 0.0 },
+    }
+}

@@ -1,0 +1,346 @@
+//! JSON documents of case-format.md. Field names are a contract: extend,
+//! never rename.
+
+use crate::case::{Case, PointRef, Side};
+use crate::mechanics::network::Network;
+use crate::mechanics::results::{Frame, Summary};
+use crate::mechanics::{SolveReport, Status};
+use crate::tissue::SegmentLaw;
+use crate::{Real, Vec2};
+use serde::Serialize;
+use serde::ser::{SerializeMap, Serializer};
+
+/// Named points serialised as a JSON object in their given order.
+#[derive(Clone, Debug)]
+pub struct Points(pub Vec<(String, Vec2)>);
+
+impl Serialize for Points {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            m.serialize_entry(k, &[v.x, v.y])?;
+        }
+        m.end()
+    }
+}
+
+/// A segment in `simulate` frames.
+#[derive(Serialize)]
+pub struct SegmentJson {
+    pub chorda: String,
+    pub index: usize,
+    pub from: String,
+    pub to: String,
+    pub length_mm: Real,
+    pub rest_mm: Real,
+    pub force_n: Real,
+    /// Extension: false when cut or ruptured.
+    pub active: bool,
+}
+
+/// A chorda in `simulate` frames.
+#[derive(Serialize)]
+pub struct ChordaJson {
+    pub name: String,
+    /// Extension: marginal, basal, strut or neochord.
+    pub kind: String,
+    pub force_n: Real,
+    pub critical_n: Real,
+    pub utilisation: Real,
+    pub ruptured: bool,
+}
+
+/// One frame.
+#[derive(Serialize)]
+pub struct FrameJson {
+    pub t_s: Real,
+    pub dp_mmhg: Real,
+    pub residual_n: Real,
+    pub points: Points,
+    pub segments: Vec<SegmentJson>,
+    pub chordae: Vec<ChordaJson>,
+    pub coaptation_mm: Real,
+    pub prolapse_mm: Real,
+}
+
+/// The summary.
+#[derive(Serialize)]
+pub struct SummaryJson {
+    pub peak_force_n: Real,
+    pub peak_chorda: String,
+    pub max_utilisation: Real,
+    pub cv: Real,
+    pub coaptation_mm: Real,
+    pub prolapse_mm: Real,
+}
+
+/// The `simulate` document.
+#[derive(Serialize)]
+pub struct SimulateJson {
+    pub case: String,
+    pub mode: String,
+    pub status: String,
+    /// Extension: why a solve failed (absent when converged).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub detail: Option<String>,
+    /// Extension: the node a failure names (flail, non-finite).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub node: Option<String>,
+    /// Extension: largest force imbalance of the last solve, N.
+    pub residual_n: Real,
+    /// Extension: iterations of the last solve.
+    pub iterations: usize,
+    /// Extension: the path that produced the answer.
+    pub method: String,
+    /// Frames; empty when the solve failed (no forces are reported then).
+    pub frames: Vec<FrameJson>,
+    /// Summary; null when the solve failed.
+    pub summary: Option<SummaryJson>,
+}
+
+/// Converts a frame.
+pub fn frame_json(net: &Network, f: &Frame) -> FrameJson {
+    FrameJson {
+        t_s: f.t_s,
+        dp_mmhg: f.dp_mmhg,
+        residual_n: f.residual_n,
+        points: Points(f.points.clone()),
+        segments: f
+            .segments
+            .iter()
+            .map(|s| SegmentJson {
+                chorda: net.chordae[s.chorda].name.clone(),
+                index: s.index,
+                from: s.from.clone(),
+                to: s.to.clone(),
+                length_mm: s.length_mm,
+                rest_mm: s.rest_mm,
+                force_n: s.force_n,
+                active: s.active,
+            })
+            .collect(),
+        chordae: f
+            .chordae
+            .iter()
+            .map(|c| ChordaJson {
+                name: c.name.clone(),
+                kind: c.kind.as_str().to_string(),
+                force_n: c.force_n,
+                critical_n: c.critical_n,
+                utilisation: c.utilisation,
+                ruptured: c.ruptured,
+            })
+            .collect(),
+        coaptation_mm: f.coaptation_mm,
+        prolapse_mm: f.prolapse_mm,
+    }
+}
+
+/// Converts a summary.
+pub fn summary_json(s: &Summary) -> SummaryJson {
+    SummaryJson {
+        peak_force_n: s.peak_force_n,
+        peak_chorda: s.peak_chorda.clone(),
+        max_utilisation: s.max_utilisation,
+        cv: s.cv,
+        coaptation_mm: s.coaptation_mm,
+        prolapse_mm: s.prolapse_mm,
+    }
+}
+
+/// The whole `simulate` document. Forces appear only when `report` converged.
+pub fn simulate_json(
+    case: &Case,
+    net: &Network,
+    report: &SolveReport,
+    frames: &[Frame],
+    summary: Option<&Summary>,
+) -> SimulateJson {
+    let ok = report.status.is_converged();
+    SimulateJson {
+        case: case.name.clone(),
+        mode: net.mode.as_str().to_string(),
+        status: report.status.as_str().to_string(),
+        detail: (!ok).then(|| report.status.detail()),
+        node: report.status.node().map(str::to_string),
+        residual_n: report.residual_n,
+        iterations: report.iterations,
+        method: report.method.to_string(),
+        frames: if ok {
+            frames.iter().map(|f| frame_json(net, f)).collect()
+        } else {
+            Vec::new()
+        },
+        summary: if ok { summary.map(summary_json) } else { None },
+    }
+}
+
+/// A segment in the `check` document.
+#[derive(Serialize)]
+pub struct CheckSegment {
+    pub from: String,
+    pub to: String,
+    pub rest_mm: Real,
+    pub law: String,
+    /// For linear laws (and neochordae), N/mm.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stiffness_n_per_mm: Option<Real>,
+    /// For the five-element law with constant parameters.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub five_element: Option<crate::tissue::table1::FiveParams>,
+    pub cut: bool,
+}
+
+/// A chorda in the `check` document.
+#[derive(Serialize)]
+pub struct CheckChorda {
+    pub name: String,
+    pub kind: String,
+    pub state: String,
+    pub tissue: String,
+    pub cross_section_mm2: Real,
+    pub critical_n: Real,
+    pub segments: Vec<CheckSegment>,
+}
+
+/// A leaflet in the `check` document: the derived stiffnesses.
+#[derive(Serialize)]
+pub struct CheckLeaflet {
+    pub links: usize,
+    pub thickness_mm: Real,
+    pub modulus_mpa: Real,
+    pub link_rest_mm: Vec<Real>,
+    /// k_a = E t w / L0 per link, N/mm.
+    pub link_stiffness_n_per_mm: Vec<Real>,
+    /// k_b = E w t³ / (12 Lm) per interior node (1…links-1), N·mm/rad.
+    pub bending_stiffness_nmm_per_rad: Vec<Real>,
+}
+
+/// The `check` document.
+#[derive(Serialize)]
+pub struct CheckJson {
+    pub case: String,
+    pub status: String,
+    pub description: String,
+    pub width_mm: Real,
+    pub period_s: Real,
+    pub peak_mmhg: Real,
+    pub points: Points,
+    pub leaflets: std::collections::BTreeMap<String, CheckLeaflet>,
+    pub chordae: Vec<CheckChorda>,
+    pub critical_n: std::collections::BTreeMap<String, Real>,
+    pub has_plan: bool,
+    pub has_expected: bool,
+}
+
+/// Builds the `check` document of a valid case.
+pub fn check_json(case: &Case) -> CheckJson {
+    let mut pts = Vec::new();
+    for side in Side::BOTH {
+        for (k, p) in case.leaflet(side).nodes.iter().enumerate() {
+            pts.push((format!("{}:{}", side.as_str(), k), *p));
+        }
+    }
+    for p in &case.papillary {
+        pts.push((p.name.clone(), p.pos));
+    }
+    for (ci, c) in case.chordae.iter().enumerate() {
+        for (i, (_, p)) in c.inner.iter().enumerate() {
+            pts.push((case.point_name(ci, PointRef::Inner(i)), *p));
+        }
+    }
+    let w = case.slice.width_mm;
+    let leaflets = Side::BOTH
+        .iter()
+        .map(|&side| {
+            let l = case.leaflet(side);
+            let rest: Vec<Real> = l.nodes.windows(2).map(|p| (p[1] - p[0]).norm()).collect();
+            let ka = rest
+                .iter()
+                .map(|r| l.modulus_mpa * l.thickness_mm * w / r)
+                .collect();
+            let kb = (1..l.links)
+                .map(|k| {
+                    l.modulus_mpa * w * l.thickness_mm.powi(3)
+                        / (12.0 * 0.5 * (rest[k - 1] + rest[k]))
+                })
+                .collect();
+            (
+                side.as_str().to_string(),
+                CheckLeaflet {
+                    links: l.links,
+                    thickness_mm: l.thickness_mm,
+                    modulus_mpa: l.modulus_mpa,
+                    link_rest_mm: rest,
+                    link_stiffness_n_per_mm: ka,
+                    bending_stiffness_nmm_per_rad: kb,
+                },
+            )
+        })
+        .collect();
+    let chordae = case
+        .chordae
+        .iter()
+        .enumerate()
+        .map(|(ci, c)| CheckChorda {
+            name: c.name.clone(),
+            kind: c.kind.as_str().to_string(),
+            state: if c.intact() { "intact" } else { "ruptured" }.to_string(),
+            tissue: match c.tissue {
+                crate::tissue::TissueState::Healthy => "healthy",
+                crate::tissue::TissueState::Disease => "disease",
+            }
+            .to_string(),
+            cross_section_mm2: c.cross_section_mm2,
+            critical_n: c.critical_n,
+            segments: c
+                .segments
+                .iter()
+                .map(|s| CheckSegment {
+                    from: case.local_point_name(ci, s.from),
+                    to: case.local_point_name(ci, s.to),
+                    rest_mm: s.rest_mm,
+                    law: s.law.name().to_string(),
+                    stiffness_n_per_mm: match s.law {
+                        SegmentLaw::Linear { c } => Some(c),
+                        _ => None,
+                    },
+                    five_element: match s.law {
+                        SegmentLaw::FiveElement(p) => Some(p),
+                        _ => None,
+                    },
+                    cut: s.cut,
+                })
+                .collect(),
+        })
+        .collect();
+    CheckJson {
+        case: case.name.clone(),
+        status: "valid".into(),
+        description: case.description.clone(),
+        width_mm: case.slice.width_mm,
+        period_s: case.slice.period_s,
+        peak_mmhg: case.pressure.peak_mmhg,
+        points: Points(pts),
+        leaflets,
+        chordae,
+        critical_n: case
+            .chordae
+            .iter()
+            .map(|c| (c.name.clone(), c.critical_n))
+            .collect(),
+        has_plan: case.plan.is_some(),
+        has_expected: case.expected.is_some(),
+    }
+}
+
+/// The status of a failed solve as a short line for stderr.
+pub fn failure_line(case: &Case, status: &Status, residual: Real) -> String {
+    format!(
+        "{}: {} ({}); residual {:.3e} N; no forces reported",
+        case.source.display(),
+        status.as_str(),
+        status.detail(),
+        residual
+    )
+}

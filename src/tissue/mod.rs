@@ -1,0 +1,18 @@
+//! Rheology of chordae and sutures: the elastic laws used by static solves,
+//! the five-element viscoelastic law, and the rupture data of the paper.
+//!
+//! - [`table1`]: Table 1 of the paper (strain-dependent five-element
+//!   parameters, ovine chordae).
+//! - [`table2`]: Table 2 (critical tensile modulus and elongation, human
+//!   chordae) and the critical force F* = E* (dL*/100) S.
+//! - [`suture`]: the PTFE neochord (c = E S / l0).
+//! - [`law`]: the segment law as the solvers see it.
+
+pub mod law;
+pub mod suture;
+pub mod table1;
+pub mod table2;
+
+pub use law::SegmentLaw;
+pub use suture::Suture;
+pub use table2::{CrossSectionClass, TissueState, critical_force};
