@@ -30,12 +30,13 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
-    /// Solve a case once: kinematic balance at the reference geometry.
+    /// Solve a case once: mechanical equilibrium at peak pressure, or the
+    /// kinematic balance at the reference geometry.
     Simulate {
         /// The case file (TOML).
         case: PathBuf,
         /// Simulation mode.
-        #[arg(long, value_enum, default_value_t = ModeArg::Kinematic)]
+        #[arg(long, value_enum, default_value_t = ModeArg::Mechanical)]
         mode: ModeArg,
         /// Write the result as JSON to FILE (`-` for stdout).
         #[arg(long, value_name = "FILE")]
@@ -45,6 +46,8 @@ enum Command {
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum ModeArg {
+    /// Hinges and papillary tips prescribed; leaflets loaded by the pressure.
+    Mechanical,
     /// Leaflets and papillary tips prescribed; chordae inner nodes solved.
     Kinematic,
 }
@@ -103,6 +106,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let c = load(&case)?;
             let mode = match mode {
                 ModeArg::Kinematic => Mode::Kinematic,
+                ModeArg::Mechanical => Mode::Mechanical,
             };
             let o = simulate::static_solve(&c, mode);
             report_outcome(&c, &o, out.as_deref())
@@ -122,13 +126,13 @@ fn report_outcome(c: &Case, o: &Outcome, out: Option<&Path>) -> Result<ExitCode>
         );
         return Ok(ExitCode::from(1));
     }
-    if out.is_none_or(|p| p.as_os_str() != "-") {
-        if let (Some(f), Some(s)) = (o.frames.first(), o.summary.as_ref()) {
-            print!(
-                "{}",
-                table::simulate_table(&c.name, o.net.mode.as_str(), &o.report, f, s)
-            );
-        }
+    if out.is_none_or(|p| p.as_os_str() != "-")
+        && let (Some(f), Some(s)) = (o.frames.first(), o.summary.as_ref())
+    {
+        print!(
+            "{}",
+            table::simulate_table(&c.name, o.net.mode.as_str(), &o.report, f, s)
+        );
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -160,8 +164,8 @@ fn check_text(c: &Case) -> String {
     );
     let _ = writeln!(
         s,
-        "  {:<16} {:<9} {:>6} {:>9} {:>12}  {}",
-        "chorda", "kind", "segs", "S [mm²]", "critical [N]", "state"
+        "  {:<16} {:<9} {:>6} {:>9} {:>12}  state",
+        "chorda", "kind", "segs", "S [mm²]", "critical [N]"
     );
     for ch in &c.chordae {
         let _ = writeln!(

@@ -10,6 +10,9 @@
 //! of Heart Valves with Chordae for in Silico Real-Time Computations and
 //! Cardiac Surgery Planning".
 
+// Index loops mirror the equations (sums over nodes, rows of Table 1).
+#![allow(clippy::needless_range_loop)]
+
 pub mod case;
 pub mod geometry;
 pub mod mechanics;

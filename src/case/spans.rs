@@ -133,7 +133,11 @@ impl<'a> SpanIndex<'a> {
             return path;
         };
         let pos = span.start;
-        let contains = |r: Range<usize>| r.start <= pos && pos < r.end.max(r.start + 1);
+        // A child holds the error when its span covers the whole error span
+        // (a missing field is reported on the span of its table, which no
+        // child covers).
+        let end = span.end.max(span.start + 1);
+        let contains = |r: Range<usize>| r.start <= pos && end <= r.end.max(r.start + 1);
         let mut cur: &DeTable = root.get_ref();
         let mut val: Option<&Spanned<DeValue>> = None;
         loop {

@@ -114,6 +114,11 @@ pub fn parse(text: &str, path: &Path) -> Result<Case, CaseError> {
         Ok(r) => r,
         Err(e) => {
             let (line, fpath) = match e.span() {
+                // A missing top-level field is reported at the start of the
+                // document: it belongs to the file, not to its first key.
+                Some(s) if s.start == 0 && e.message().starts_with("missing field") => {
+                    (None, "(file)".to_string())
+                }
                 Some(s) => (
                     Some(spans.line_of_offset(s.start)),
                     spans.path_at(&s).to_string(),
@@ -126,10 +131,10 @@ pub fn parse(text: &str, path: &Path) -> Result<Case, CaseError> {
     };
     let mut ctx = Ctx::new(&spans);
     let case = build(&raw, path, &mut ctx);
-    if ctx.issues.is_empty() {
-        if let Some(c) = case {
-            return Ok(c);
-        }
+    if ctx.issues.is_empty()
+        && let Some(c) = case
+    {
+        return Ok(c);
     }
     if ctx.issues.is_empty() {
         ctx.err(&FieldPath::root(), "invalid case");
@@ -404,10 +409,10 @@ fn build_leaflet(side: Side, l: &RawLeaflet, p: &FieldPath, ctx: &mut Ctx) -> Op
     let mut pts: Vec<Vec2> = Vec::new();
     for (k, xy) in l.points_mm.iter().enumerate() {
         if let Some(v) = ctx.point(&pp.idx(k), xy) {
-            if let Some(prev) = pts.last() {
-                if (v - prev).norm() < 1e-6 {
-                    ctx.err(&pp.idx(k), "repeats the previous point");
-                }
+            if let Some(prev) = pts.last()
+                && (v - prev).norm() < 1e-6
+            {
+                ctx.err(&pp.idx(k), "repeats the previous point");
             }
             pts.push(v);
         }
@@ -582,16 +587,16 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         }
     }
     for (i, v) in verts.iter().enumerate() {
-        if let PointRef::Inner(k) = v {
-            if !anchored.contains(&find(&mut parent, i)) {
-                ctx.err(
-                    &p.key("inner_mm").key(&inner[*k].0),
-                    format!(
-                        "inner node `{}` is in a part of the chorda not connected to any end",
-                        inner[*k].0
-                    ),
-                );
-            }
+        if let PointRef::Inner(k) = v
+            && !anchored.contains(&find(&mut parent, i))
+        {
+            ctx.err(
+                &p.key("inner_mm").key(&inner[*k].0),
+                format!(
+                    "inner node `{}` is in a part of the chorda not connected to any end",
+                    inner[*k].0
+                ),
+            );
         }
     }
 
@@ -863,8 +868,7 @@ fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option
                 }
                 plan.attach.push((side, node));
             }
-            Some((side, node)) if node == 0 => {
-                let _ = side;
+            Some((_, 0)) => {
                 ctx.err(
                     &ap.idx(k),
                     format!(

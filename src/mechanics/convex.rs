@@ -2,7 +2,7 @@
 //! fixed ends, the equilibrium minimises sum c_k/2 max(0, l_k - l0_k)², which
 //! as a second-order-cone program reads
 //!
-//!   minimise sum c_k/2 t_k²  s.t.  t_k >= |r_a - r_b| - l0_k,  t_k >= 0,
+//!   minimise sum c_k/2 t_k²  s.t.  t_k >= |r_a - r_b| - l0_k,
 //!
 //! solved by clarabel with a certificate, including slack branches where
 //! Newton's Jacobian is singular.
@@ -11,8 +11,7 @@ use super::network::{FIXED, Network};
 use crate::{Real, Vec2};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT,
-    SolverStatus, SupportedConeT,
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, SecondOrderConeT, SolverStatus, SupportedConeT,
 };
 
 /// Outcome of the convex solve.
@@ -35,6 +34,12 @@ pub fn applies(net: &Network) -> bool {
 
 /// Solves the SOCP; on success writes the free nodes of `x`. Returns `None`
 /// when the form does not apply (a nonlinear law, or leaflet links).
+///
+/// clarabel stops at a relative gap of 1e-10 (`tight`) or 1e-8: on
+/// ill-conditioned trees (two nearly parallel branches) that leaves force
+/// errors of ~1e-7 N, and tighter tolerances end in `AlmostSolved` with
+/// worse points, so callers that need 1e-10 N polish the answer with
+/// Newton from this start ([`super::kinematic::solve`] does).
 pub fn solve(net: &Network, x: &mut [Vec2], tight: bool) -> Option<ConvexReport> {
     if !applies(net) {
         return None;
@@ -62,18 +67,16 @@ pub fn solve(net: &Network, x: &mut [Vec2], tight: bool) -> Option<ConvexReport>
     }
     let p = CscMatrix::new_from_triplets(nvar, nvar, pi, pj, pv);
     let q = vec![0.0; nvar];
-    // Constraints A z + s = b: first ns rows nonnegative (t_k >= 0), then
-    // one 3-row SOC per segment: (t_k + l0, r_a - r_b).
+    // Constraints A z + s = b: one 3-row SOC per segment, (t_k + l0, r_a - r_b).
+    // t_k >= 0 is implied at the optimum (t² is least at 0 when the segment
+    // is slack) and is left out: with it a slack segment makes the program
+    // degenerate (no strict complementarity) and the interior-point
+    // accuracy drops to ~1e-7.
     let (mut ai, mut aj, mut av) = (Vec::new(), Vec::new(), Vec::new());
-    let mut b = vec![0.0; ns + 3 * ns];
-    for k in 0..ns {
-        ai.push(k);
-        aj.push(2 * nf + k);
-        av.push(-1.0);
-    }
+    let mut b = vec![0.0; 3 * ns];
     for (k, &si) in segs.iter().enumerate() {
         let s = &net.segments[si];
-        let row = ns + 3 * k;
+        let row = 3 * k;
         ai.push(row);
         aj.push(2 * nf + k);
         av.push(-1.0);
@@ -91,12 +94,12 @@ pub fn solve(net: &Network, x: &mut [Vec2], tight: bool) -> Option<ConvexReport>
             }
         }
     }
-    let a = CscMatrix::new_from_triplets(ns + 3 * ns, nvar, ai, aj, av);
-    let mut cones: Vec<SupportedConeT<Real>> = vec![NonnegativeConeT(ns)];
+    let a = CscMatrix::new_from_triplets(3 * ns, nvar, ai, aj, av);
+    let mut cones: Vec<SupportedConeT<Real>> = Vec::with_capacity(ns);
     for _ in 0..ns {
         cones.push(SecondOrderConeT(3));
     }
-    let tol = if tight { 1e-12 } else { 1e-10 };
+    let tol = if tight { 1e-10 } else { 1e-8 };
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .tol_gap_abs(tol)

@@ -4,6 +4,10 @@
 use crate::{Real, Vec2};
 use nalgebra::Matrix2;
 
+/// Forces on the three nodes of an element and their derivatives
+/// `k[n][m] = d f_n / d x_m`.
+pub type Element3 = ([Vec2; 3], [[Matrix2<Real>; 3]; 3]);
+
 /// d(F u)/d x_b for an axial member from a to b: with u the unit vector,
 /// l its length, F the tension and k = dF/dl,
 /// K = k u uᵀ + (F / l) (I - u uᵀ) (the geometric stiffness in the second
@@ -75,14 +79,7 @@ pub fn bending(
 /// p, and its opposite is shared by a and b as (1 - s, s). Returns `None`
 /// when not in contact; otherwise the forces on (p, a, b) and, if asked,
 /// their derivatives.
-pub fn contact(
-    p: Vec2,
-    a: Vec2,
-    b: Vec2,
-    gap: Real,
-    kc: Real,
-    jacobian: bool,
-) -> Option<([Vec2; 3], [[Matrix2<Real>; 3]; 3])> {
+pub fn contact(p: Vec2, a: Vec2, b: Vec2, gap: Real, kc: Real, jacobian: bool) -> Option<Element3> {
     let e = b - a;
     let ee = e.norm_squared();
     let w = p - a;

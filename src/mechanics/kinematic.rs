@@ -45,13 +45,23 @@ pub fn linear_guess(net: &Network, x: &mut [Vec2]) {
             }
         }
     }
-    let tie = 1e-9 * wmax.max(1.0);
-    for (k, &gn) in net.free_nodes.iter().enumerate() {
-        l[(k, k)] += tie;
-        rhs[(k, 0)] += tie * x[gn as usize].x;
-        rhs[(k, 1)] += tie * x[gn as usize].y;
-    }
-    if let Some(sol) = l.lu().solve(&rhs) {
+    // Exact solve first; a node cut off from every prescribed point makes
+    // the matrix singular, and then a tiny tie holds it where it is.
+    let sol = l
+        .clone()
+        .lu()
+        .solve(&rhs)
+        .filter(|s| s.iter().all(|v| v.is_finite()));
+    let sol = sol.or_else(|| {
+        let tie = 1e-9 * wmax.max(1.0);
+        for (k, &gn) in net.free_nodes.iter().enumerate() {
+            l[(k, k)] += tie;
+            rhs[(k, 0)] += tie * x[gn as usize].x;
+            rhs[(k, 1)] += tie * x[gn as usize].y;
+        }
+        l.lu().solve(&rhs)
+    });
+    if let Some(sol) = sol {
         for (k, &gn) in net.free_nodes.iter().enumerate() {
             let p = Vec2::new(sol[(k, 0)], sol[(k, 1)]);
             if p.x.is_finite() && p.y.is_finite() {
@@ -59,6 +69,35 @@ pub fn linear_guess(net: &Network, x: &mut [Vec2]) {
             }
         }
     }
+}
+
+/// Newton polish of the convex solution: from clarabel's point (which fixes
+/// the slack set and the basin) Newton converges in a few steps to 1e-10 N.
+pub fn convex_then_polish(
+    net: &Network,
+    x: &mut [Vec2],
+    ws: &mut Workspace,
+) -> Option<SolveReport> {
+    let c = convex::solve(net, x, true)?;
+    if !matches!(
+        c.status,
+        clarabel::solver::SolverStatus::Solved | clarabel::solver::SolverStatus::AlmostSolved
+    ) {
+        return None;
+    }
+    let pol = newton::solve(net, x, 0.0, &NewtonSettings::default(), ws);
+    Some(if pol.status == NewtonStatus::Converged {
+        SolveReport::converged(pol.iterations, pol.residual_n, "clarabel+newton")
+    } else {
+        SolveReport {
+            status: Status::NotConverged {
+                reason: format!("newton polish of the convex solution: {:?}", pol.status),
+            },
+            iterations: pol.iterations,
+            residual_n: pol.residual_n,
+            method: "clarabel+newton",
+        }
+    })
 }
 
 /// Solves the kinematic network `net` with the prescribed points already in
@@ -77,34 +116,34 @@ pub fn solve(net: &Network, x: &mut [Vec2], warm: bool, ws: &mut Workspace) -> S
     }
     // Fallback: the convex form, then a Newton polish from its solution.
     x.copy_from_slice(&start);
-    if let Some(c) = convex::solve(net, x, true) {
-        if matches!(
+    if let Some(c) = convex::solve(net, x, true)
+        && matches!(
             c.status,
             clarabel::solver::SolverStatus::Solved | clarabel::solver::SolverStatus::AlmostSolved
-        ) {
-            let cvx = x.to_vec();
-            let pol = newton::solve(net, x, 0.0, &settings, ws);
-            if pol.status == NewtonStatus::Converged {
-                return SolveReport::converged(
-                    rep.iterations + pol.iterations,
-                    pol.residual_n,
-                    "clarabel+newton",
-                );
-            }
-            x.copy_from_slice(&cvx);
-            let r = net.assemble(x, 0.0, false, ws);
-            if r < settings.tol_n * 100.0 {
-                return SolveReport::converged(rep.iterations, r, "clarabel");
-            }
-            return SolveReport {
-                status: Status::NotConverged {
-                    reason: format!("convex solve residual {r:.3e} N above tolerance"),
-                },
-                iterations: rep.iterations + pol.iterations,
-                residual_n: r,
-                method: "clarabel",
-            };
+        )
+    {
+        let cvx = x.to_vec();
+        let pol = newton::solve(net, x, 0.0, &settings, ws);
+        if pol.status == NewtonStatus::Converged {
+            return SolveReport::converged(
+                rep.iterations + pol.iterations,
+                pol.residual_n,
+                "clarabel+newton",
+            );
         }
+        x.copy_from_slice(&cvx);
+        let r = net.assemble(x, 0.0, false, ws);
+        if r < settings.tol_n * 100.0 {
+            return SolveReport::converged(rep.iterations, r, "clarabel");
+        }
+        return SolveReport {
+            status: Status::NotConverged {
+                reason: format!("convex solve residual {r:.3e} N above tolerance"),
+            },
+            iterations: rep.iterations + pol.iterations,
+            residual_n: r,
+            method: "clarabel",
+        };
     }
     let status = match rep.status {
         NewtonStatus::NonFinite(g) => Status::NonFinite {

@@ -1,22 +1,266 @@
-//! The mechanical mode (placeholder until the next step): see model.md.
+//! The mechanical mode (model.md, "Discretisation of the mechanical mode"):
+//! hinges and papillary tips prescribed; leaflet nodes and chordae inner
+//! nodes free, loaded by the follower transmitral pressure, held by the
+//! chordae, bending at the joints, and kept apart by contact.
+//!
+//! Solved by Newton with load continuation from zero pressure: the step in
+//! pressure doubles after a success and halves after a failure.
 
-use super::network::{Network, Workspace};
+use super::network::{FIXED, Mode, Network, Workspace};
+use super::newton::{self, NewtonSettings, NewtonStatus};
 use super::{SolveReport, Status};
+use crate::case::ChordaKind;
 use crate::{Real, Vec2};
 
-/// Solves the mechanical equilibrium at pressure `dp` (N/mm²) from rest.
-pub fn solve_from_rest(
-    _net: &Network,
-    _x: &mut [Vec2],
-    _dp: Real,
-    _ws: &mut Workspace,
+/// A joint that folds by more than this (rad) from its reference angle is
+/// a flail leaflet part: the tip has everted with no chorda holding it.
+pub const FLAIL_FOLD_RAD: Real = std::f64::consts::FRAC_PI_2;
+
+/// Smallest continuation step (fraction of the final pressure).
+const MIN_STEP: Real = 1.0 / 4096.0;
+
+/// Checks, before solving, that every leaflet is held: some intact chorda
+/// connects a papillary tip, through active segments, to a node of that
+/// leaflet other than its hinge. Returns the free-edge node of a leaflet
+/// that no chorda holds (no static equilibrium under a follower load).
+pub fn unheld_leaflet(net: &Network) -> Option<String> {
+    let n = net.names.len();
+    // Union-find over active segments.
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn find(p: &mut [usize], mut i: usize) -> usize {
+        while p[i] != i {
+            p[i] = p[p[i]];
+            i = p[i];
+        }
+        i
+    }
+    for s in net.segments.iter().filter(|s| s.active) {
+        let (a, b) = (
+            find(&mut parent, s.a as usize),
+            find(&mut parent, s.b as usize),
+        );
+        parent[a] = b;
+    }
+    let pm_roots: Vec<usize> = net
+        .papillary_nodes
+        .iter()
+        .map(|&g| find(&mut parent, g as usize))
+        .collect();
+    for side in 0..2 {
+        let nodes = &net.leaflet_nodes[side];
+        let held = nodes[1..].iter().any(|&g| {
+            let r = find(&mut parent, g as usize);
+            pm_roots.contains(&r)
+        });
+        if !held {
+            return Some(net.names[*nodes.last().unwrap() as usize].clone());
+        }
+    }
+    None
+}
+
+/// The joint folded most beyond [`FLAIL_FOLD_RAD`], if any.
+pub fn folded_joint(net: &Network, x: &[Vec2]) -> Option<String> {
+    let mut worst: Option<(Real, u32)> = None;
+    for b in &net.bends {
+        let u = x[b.i as usize] - x[b.a as usize];
+        let v = x[b.b as usize] - x[b.i as usize];
+        let phi = (u.x * v.y - u.y * v.x).atan2(u.dot(&v));
+        let mut d = (phi - b.phi0).abs();
+        if d > std::f64::consts::PI {
+            d = std::f64::consts::TAU - d;
+        }
+        if d > FLAIL_FOLD_RAD && worst.is_none_or(|(w, _)| d > w) {
+            worst = Some((d, b.i));
+        }
+    }
+    worst.map(|(_, g)| net.names[g as usize].clone())
+}
+
+/// Whether every chorda holding the leaflet of node `g`'s side is slack at
+/// `x` (used to explain a failed continuation).
+fn leaflet_all_slack(net: &Network, x: &[Vec2], side: usize) -> bool {
+    let nodes = &net.leaflet_nodes[side];
+    !net.segments.iter().any(|s| {
+        s.active
+            && (nodes.contains(&s.a) || nodes.contains(&s.b))
+            && (x[s.b as usize] - x[s.a as usize]).norm() >= s.rest
+    })
+}
+
+fn settings() -> NewtonSettings {
+    NewtonSettings {
+        max_iter: 40,
+        ..NewtonSettings::default()
+    }
+}
+
+fn failure(
+    net: &Network,
+    x: &[Vec2],
+    st: &NewtonStatus,
+    iters: usize,
+    res: Real,
+    what: &str,
 ) -> SolveReport {
+    if let NewtonStatus::NonFinite(g) = st {
+        return SolveReport {
+            status: Status::NonFinite {
+                node: net.names[*g as usize].clone(),
+            },
+            iterations: iters,
+            residual_n: res,
+            method: "newton",
+        };
+    }
+    if let Some(node) = folded_joint(net, x) {
+        return SolveReport {
+            status: Status::Flail { node },
+            iterations: iters,
+            residual_n: res,
+            method: "newton",
+        };
+    }
+    for side in 0..2 {
+        if leaflet_all_slack(net, x, side) {
+            let node = net.names[*net.leaflet_nodes[side].last().unwrap() as usize].clone();
+            return SolveReport {
+                status: Status::Flail { node },
+                iterations: iters,
+                residual_n: res,
+                method: "newton",
+            };
+        }
+    }
     SolveReport {
         status: Status::NotConverged {
-            reason: "mechanical mode not built yet".into(),
+            reason: format!("{what}: newton {st:?}"),
         },
-        iterations: 0,
-        residual_n: Real::NAN,
-        method: "none",
+        iterations: iters,
+        residual_n: res,
+        method: "newton",
     }
+}
+
+/// Checks a converged state for flail folding.
+fn accept(net: &Network, x: &[Vec2], iters: usize, res: Real, method: &'static str) -> SolveReport {
+    if let Some(node) = folded_joint(net, x) {
+        return SolveReport {
+            status: Status::Flail { node },
+            iterations: iters,
+            residual_n: res,
+            method,
+        };
+    }
+    SolveReport::converged(iters, res, method)
+}
+
+/// Solves at pressure `dp` (N/mm²) starting from the reference geometry in
+/// `x`, with load continuation.
+pub fn solve_from_rest(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace) -> SolveReport {
+    debug_assert_eq!(net.mode, Mode::Mechanical);
+    if let Some(node) = unheld_leaflet(net) {
+        return SolveReport {
+            status: Status::Flail { node },
+            iterations: 0,
+            residual_n: Real::NAN,
+            method: "topology",
+        };
+    }
+    continuation(net, x, 0.0, dp, ws, "continuation")
+}
+
+/// Continuation from a converged state at `dp0` to `dp1`.
+fn continuation(
+    net: &Network,
+    x: &mut [Vec2],
+    dp0: Real,
+    dp1: Real,
+    ws: &mut Workspace,
+    method: &'static str,
+) -> SolveReport {
+    let s = settings();
+    let mut good: Vec<Vec2> = x.to_vec();
+    let mut prev: Option<(Vec<Vec2>, Real)> = None;
+    let mut lam: Real = 0.0;
+    let mut step: Real = 1.0;
+    let mut iters = 0;
+    let mut last = (NewtonStatus::Converged, 0.0);
+    loop {
+        let target = (lam + step).min(1.0);
+        x.copy_from_slice(&good);
+        // Secant predictor from the last two converged states.
+        if let Some((p, lp)) = &prev {
+            let f = (target - lam) / (lam - lp).max(1e-300);
+            if f.is_finite() && f <= 4.0 {
+                for &g in &net.free_nodes {
+                    let g = g as usize;
+                    x[g] = good[g] + (good[g] - p[g]) * f;
+                }
+            }
+        }
+        let dp = dp0 + (dp1 - dp0) * target;
+        let rep = newton::solve(net, x, dp, &s, ws);
+        iters += rep.iterations;
+        if rep.status == NewtonStatus::Converged {
+            prev = Some((good.clone(), lam));
+            good.copy_from_slice(x);
+            lam = target;
+            if lam >= 1.0 {
+                return accept(net, x, iters, rep.residual_n, method);
+            }
+            step = (step * 2.0).min(1.0);
+        } else {
+            last = (rep.status, rep.residual_n);
+            step *= 0.5;
+            if step < MIN_STEP {
+                let (st, res) = last;
+                return failure(
+                    net,
+                    x,
+                    &st,
+                    iters,
+                    res,
+                    &format!(
+                        "continuation stalled at {:.1} % of the pressure",
+                        100.0 * lam
+                    ),
+                );
+            }
+        }
+        let _ = &last;
+    }
+}
+
+/// Re-solves at `dp` from a previous equilibrium in `x` (e.g. after one
+/// neochord length or one chorda state changed): Newton straight from the
+/// previous state, then continuation from rest if that fails.
+pub fn resolve_warm(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace) -> SolveReport {
+    if let Some(node) = unheld_leaflet(net) {
+        return SolveReport {
+            status: Status::Flail { node },
+            iterations: 0,
+            residual_n: Real::NAN,
+            method: "topology",
+        };
+    }
+    let start: Vec<Vec2> = x.to_vec();
+    let rep = newton::solve(net, x, dp, &settings(), ws);
+    if rep.status == NewtonStatus::Converged {
+        return accept(net, x, rep.iterations, rep.residual_n, "warm");
+    }
+    let _ = start;
+    for (g, p) in x.iter_mut().enumerate() {
+        if net.dof[g] != FIXED {
+            *p = net.ref_pos[g];
+        }
+    }
+    let mut r = solve_from_rest(net, x, dp, ws);
+    r.iterations += rep.iterations;
+    r
+}
+
+/// Whether a chorda kind is a neochord (helper for planners).
+pub fn is_neochord(k: ChordaKind) -> bool {
+    k == ChordaKind::Neochord
 }

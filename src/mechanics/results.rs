@@ -234,10 +234,9 @@ pub fn summary(frames: &[Frame]) -> Summary {
     for (fi, f) in frames.iter().enumerate() {
         for (k, c) in f.chordae.iter().enumerate() {
             peaks[k] = Real::max(peaks[k], c.force_n);
-            if c.force_n > best.0 || best.1.is_empty() {
-                if c.force_n > best.0 || (best.1.is_empty() && fi == 0 && k == 0) {
-                    best = (c.force_n, c.name.clone(), fi);
-                }
+            // The first chorda seeds the peak; a larger force replaces it.
+            if c.force_n > best.0 || (best.1.is_empty() && fi == 0 && k == 0) {
+                best = (c.force_n, c.name.clone(), fi);
             }
             umax = umax.max(c.utilisation);
         }

@@ -24,8 +24,8 @@ pub fn simulate_table(
     );
     let _ = writeln!(
         s,
-        "{:<16} {:<9} {:>10} {:>12} {:>12}  {}",
-        "chorda", "kind", "force [N]", "critical [N]", "utilisation", "state"
+        "{:<16} {:<9} {:>10} {:>12} {:>12}  state",
+        "chorda", "kind", "force [N]", "critical [N]", "utilisation"
     );
     for c in &frame.chordae {
         let state = if c.ruptured {
