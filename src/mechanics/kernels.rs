@@ -88,11 +88,14 @@ pub fn contact(p: Vec2, a: Vec2, b: Vec2, gap: Real, kc: Real, jacobian: bool) -
     let s = s_raw.clamp(0.0, 1.0);
     let q = w - e * s;
     let d = q.norm();
-    if d >= gap || d == 0.0 {
+    // Active up to and including d == g (within a relative 1e-12): leaflets
+    // that just touch, as in a reference geometry built at the gap, stiffen
+    // the Newton matrix as a chorda at exactly its rest length does.
+    if d > gap * (1.0 + 1e-12) || d == 0.0 {
         return None;
     }
     let n = q / d;
-    let fp = n * (kc * (gap - d));
+    let fp = n * (kc * (gap - d).max(0.0));
     let f = [fp, -fp * (1.0 - s), -fp * s];
     let mut k = [[Matrix2::zeros(); 3]; 3];
     if jacobian {

@@ -381,6 +381,25 @@ impl Network {
         ci
     }
 
+    /// Changes the rest length and stiffness of a (neochord) segment in place:
+    /// the rest of the network is untouched, so a warm re-solve starts from
+    /// the previous equilibrium with nothing rebuilt.
+    pub fn set_neochord_length(&mut self, segment: usize, length_mm: Real, c: Real) {
+        let s = &mut self.segments[segment];
+        s.rest = length_mm;
+        s.law = SegmentLaw::Linear { c };
+    }
+
+    /// Marks a whole chorda ruptured (or intact again): its segments stop (or
+    /// resume) carrying load; cut segments stay cut.
+    pub fn set_ruptured(&mut self, chorda: usize, ruptured: bool, cut: &[bool]) {
+        let range = self.chordae[chorda].segments.clone();
+        self.chordae[chorda].ruptured = ruptured;
+        for (k, i) in range.enumerate() {
+            self.segments[i].active = !ruptured && !cut.get(k).copied().unwrap_or(false);
+        }
+    }
+
     /// Assembles the residual at positions `x` and pressure `dp` (N/mm²)
     /// into `ws.r`, and the Jacobian into `ws.jac` when `jacobian`. Returns
     /// the largest force imbalance at a free node, N.

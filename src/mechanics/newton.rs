@@ -17,6 +17,9 @@ pub struct NewtonSettings {
     pub max_step_mm: Real,
     /// Smallest line-search step. Default 1/1024.
     pub min_alpha: Real,
+    /// Full steps taken in a row when the line search fails (watchdog for
+    /// kinks of the tension-only and contact laws). Default 3.
+    pub max_nonmonotone: usize,
 }
 
 impl Default for NewtonSettings {
@@ -26,6 +29,7 @@ impl Default for NewtonSettings {
             max_iter: 60,
             max_step_mm: 2.0,
             min_alpha: 1.0 / 1024.0,
+            max_nonmonotone: 3,
         }
     }
 }
@@ -76,6 +80,7 @@ pub fn solve(
         };
     }
     let mut it = 0;
+    let mut nonmono = 0;
     loop {
         if !res.is_finite() {
             return NewtonReport {
@@ -145,7 +150,10 @@ pub fn solve(
             let r_trial = net.assemble(&trial, dp, false, ws);
             ws.trial = trial;
             let phi = ws.r.norm_squared();
-            if r_trial.is_finite() && phi <= phi0 * (1.0 - 2e-4 * alpha * cap) {
+            if r_trial.is_finite()
+                && phi <= phi0 * (1.0 - 2e-4 * alpha * cap)
+                && !crosses(net, x, &ws.trial)
+            {
                 accepted = true;
                 break;
             }
@@ -155,13 +163,30 @@ pub fn solve(
             }
         }
         if !accepted {
-            // Restore the residual of the current point for the report.
-            let r = net.assemble(x, dp, false, ws);
-            return NewtonReport {
-                status: NewtonStatus::LineSearchFailed,
-                iterations: it,
-                residual_n: r,
-            };
+            // Watchdog: the residual is only piecewise smooth (a chorda
+            // going slack, a contact opening), and a Newton step that
+            // crosses a kink may raise |r| before the next step, with the
+            // new active set, converges. Take the full (capped) step, at
+            // most `max_nonmonotone` times in a row.
+            let mut full_ok = false;
+            if nonmono < s.max_nonmonotone {
+                nonmono += 1;
+                for (k, &g) in net.free_nodes.iter().enumerate() {
+                    let g = g as usize;
+                    ws.trial[g] = x[g] + Vec2::new(ws.dq[2 * k], ws.dq[2 * k + 1]) * cap;
+                }
+                full_ok = !crosses(net, x, &ws.trial);
+            }
+            if !full_ok {
+                let r = net.assemble(x, dp, false, ws);
+                return NewtonReport {
+                    status: NewtonStatus::LineSearchFailed,
+                    iterations: it,
+                    residual_n: r,
+                };
+            }
+        } else {
+            nonmono = 0;
         }
         for &g in &net.free_nodes {
             x[g as usize] = ws.trial[g as usize];
@@ -169,6 +194,42 @@ pub fn solve(
         res = net.assemble(x, dp, true, ws);
         let _ = max_node_norm;
     }
+}
+
+/// Whether moving from `x0` to `x1` makes a leaflet node pass through a
+/// link of the other leaflet (penalty contact acts only within the gap, so
+/// a large step could tunnel through it). The node's path is tested against
+/// the link at both ends of the step.
+pub fn crosses(net: &Network, x0: &[Vec2], x1: &[Vec2]) -> bool {
+    let Some(c) = &net.contact else { return false };
+    for side in 0..2 {
+        for &p in &c.chains[side][1..] {
+            let p = p as usize;
+            let (p0, p1) = (x0[p], x1[p]);
+            if (p1 - p0).norm_squared() < 1e-24 {
+                continue;
+            }
+            for w in c.chains[1 - side].windows(2) {
+                let (a, b) = (w[0] as usize, w[1] as usize);
+                if segments_intersect(p0, p1, x1[a], x1[b])
+                    || segments_intersect(p0, p1, x0[a], x0[b])
+                {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// Proper intersection of segments p0-p1 and a-b (touching ends excluded).
+fn segments_intersect(p0: Vec2, p1: Vec2, a: Vec2, b: Vec2) -> bool {
+    let cross = |u: Vec2, v: Vec2| u.x * v.y - u.y * v.x;
+    let d1 = cross(b - a, p0 - a);
+    let d2 = cross(b - a, p1 - a);
+    let d3 = cross(p1 - p0, a - p0);
+    let d4 = cross(p1 - p0, b - p0);
+    d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
 fn first_bad(net: &Network, x: &[Vec2]) -> u32 {
