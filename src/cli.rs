@@ -6,8 +6,9 @@
 use anyhow::{Context, Result};
 use chordplan::case::{self, Case, CaseError};
 use chordplan::mechanics::Mode;
+use chordplan::mechanics::cycle::{self, CycleError, CycleSettings};
 use chordplan::mechanics::simulate::{self, Outcome};
-use chordplan::report::{self, json, table};
+use chordplan::report::{self, json, svg, table};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -41,6 +42,23 @@ enum Command {
         /// Write the result as JSON to FILE (`-` for stdout).
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
+        /// Draw the solved slice as SVG to FILE (with --cycle: a folder for
+        /// the force-time curves and the valve at peak).
+        #[arg(long, value_name = "FILE|DIR")]
+        svg: Option<PathBuf>,
+        /// Simulate one cardiac period with the viscoelastic laws, the
+        /// motion tracks and the pressure waveform.
+        #[arg(long)]
+        cycle: bool,
+        /// Time step of --cycle, ms.
+        #[arg(long, value_name = "MS", default_value_t = 1.0, requires = "cycle")]
+        dt_ms: f64,
+        /// Keep every N-th step of --cycle as a frame.
+        #[arg(long, value_name = "N", default_value_t = 1, requires = "cycle")]
+        every: usize,
+        /// With --cycle: write the forces over time as CSV into DIR.
+        #[arg(long, value_name = "DIR", requires = "cycle")]
+        csv: Option<PathBuf>,
     },
 }
 
@@ -102,22 +120,48 @@ fn run(cli: Cli) -> Result<ExitCode> {
             case,
             mode,
             json: out,
+            svg,
+            cycle,
+            dt_ms,
+            every,
+            csv,
         } => {
             let c = load(&case)?;
             let mode = match mode {
                 ModeArg::Kinematic => Mode::Kinematic,
                 ModeArg::Mechanical => Mode::Mechanical,
             };
+            if cycle {
+                return run_cycle(
+                    &c,
+                    mode,
+                    dt_ms,
+                    every,
+                    out.as_deref(),
+                    csv.as_deref(),
+                    svg.as_deref(),
+                );
+            }
             let o = simulate::static_solve(&c, mode);
-            report_outcome(&c, &o, out.as_deref())
+            report_outcome(&c, &o, out.as_deref(), svg.as_deref())
         }
     }
 }
 
-fn report_outcome(c: &Case, o: &Outcome, out: Option<&Path>) -> Result<ExitCode> {
+fn report_outcome(
+    c: &Case,
+    o: &Outcome,
+    out: Option<&Path>,
+    svg: Option<&Path>,
+) -> Result<ExitCode> {
     let doc = json::simulate_json(c, &o.net, &o.report, &o.frames, o.summary.as_ref());
     if let Some(p) = out {
         emit(p, &doc)?;
+    }
+    if let (Some(p), Some(f)) = (svg, o.frames.first()) {
+        let title = format!("{} ({} mode)", c.name, o.net.mode.as_str());
+        report::write_output(p, svg::valve_svg(&o.net, f, &title).as_bytes())
+            .with_context(|| format!("writing {}", p.display()))?;
     }
     if !o.report.status.is_converged() {
         eprintln!(
@@ -181,6 +225,127 @@ fn check_text(c: &Case) -> String {
     }
     if c.plan.is_some() {
         let _ = writeln!(s, "  has a [plan] section");
+    }
+    s
+}
+
+fn run_cycle(
+    c: &Case,
+    mode: Mode,
+    dt_ms: f64,
+    every: usize,
+    out: Option<&Path>,
+    csv: Option<&Path>,
+    svg_dir: Option<&Path>,
+) -> Result<ExitCode> {
+    let settings = CycleSettings {
+        dt_s: dt_ms * 1e-3,
+        every,
+    };
+    let res = match cycle::run(c, mode, &settings) {
+        Ok(r) => r,
+        Err(e @ (CycleError::Waveform(_) | CycleError::Settings(_))) => {
+            return Err(InvalidInput(format!("{}: {e}", c.source.display())).into());
+        }
+        Err(e) => return Err(InvalidInput(format!("{}: {e}", c.source.display())).into()),
+    };
+    for t in &res.ignored_tracks {
+        eprintln!(
+            "warning: track of `{t}` is not used in the {} mode (the point is not prescribed there)",
+            mode.as_str()
+        );
+    }
+    let doc = json::cycle_json(c, &res, settings.dt_s, every);
+    if let Some(p) = out {
+        emit(p, &doc)?;
+    }
+    let ok = res.report.status.is_converged();
+    if ok {
+        if let Some(dir) = csv {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            let p = dir.join(format!("{}-forces.csv", c.name));
+            report::write_output(&p, json::cycle_csv(&res).as_bytes())
+                .with_context(|| format!("writing {}", p.display()))?;
+        }
+        if let Some(dir) = svg_dir {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+            let t: Vec<f64> = res.steps.iter().map(|s| s.t_s).collect();
+            let series: Vec<(String, Vec<f64>, Option<f64>)> = res
+                .net
+                .chordae
+                .iter()
+                .enumerate()
+                .map(|(k, ch)| {
+                    (
+                        ch.name.clone(),
+                        res.steps.iter().map(|s| s.chorda_forces[k]).collect(),
+                        Some(ch.critical_n),
+                    )
+                })
+                .collect();
+            let p = dir.join(format!("{}-forces.svg", c.name));
+            let title = format!("{}: chorda forces over one cycle", c.name);
+            report::write_output(&p, svg::force_time_svg(&title, &t, &series).as_bytes())
+                .with_context(|| format!("writing {}", p.display()))?;
+            if let Some(f) = &res.peak_frame {
+                let p = dir.join(format!("{}-peak.svg", c.name));
+                let title = format!("{} at peak force (t = {:.3} s)", c.name, f.t_s);
+                report::write_output(&p, svg::valve_svg(&res.net, f, &title).as_bytes())
+                    .with_context(|| format!("writing {}", p.display()))?;
+            }
+        }
+    }
+    if !ok {
+        eprintln!(
+            "error: {} (at t = {:.4} s)",
+            json::failure_line(c, &res.report.status, res.report.residual_n),
+            res.failed_at_s.unwrap_or(0.0)
+        );
+        return Ok(ExitCode::from(1));
+    }
+    if out.is_none_or(|p| p.as_os_str() != "-") {
+        print!("{}", cycle_text(c, &doc));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn cycle_text(c: &Case, doc: &json::CycleJson) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "case {}: {} cycle {} ({} steps of {:.3} ms, {} Newton iterations)",
+        c.name,
+        doc.mode,
+        doc.status,
+        (c.slice.period_s / doc.dt_s).round(),
+        doc.dt_s * 1e3,
+        doc.iterations
+    );
+    for e in &doc.events {
+        let _ = writeln!(
+            s,
+            "  t = {:.3} s: {} ruptured at {:.4} N (critical {:.4} N)",
+            e.t_s, e.chorda, e.force_n, e.critical_n
+        );
+    }
+    if let Some(m) = &doc.summary {
+        let _ = writeln!(
+            s,
+            "peak {:.4} N in {} at t = {:.3} s, max utilisation {:.4}, cv {:.4}, coaptation {:.2} mm, prolapse {:.2} mm",
+            m.peak_force_n,
+            m.peak_chorda,
+            m.peak_t_s,
+            m.max_utilisation,
+            m.cv,
+            m.coaptation_mm,
+            m.prolapse_mm
+        );
+        let _ = writeln!(
+            s,
+            "energy: pressure work {:.4} mJ, dissipated in the chordae {:.4} mJ, {} rupture(s)",
+            m.work_pressure_mj, m.dissipated_mj, m.ruptures
+        );
     }
     s
 }

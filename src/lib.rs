@@ -14,6 +14,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod case;
+pub mod circulation;
 pub mod geometry;
 pub mod mechanics;
 pub mod report;

@@ -3,6 +3,7 @@
 //! the validated model the solvers read.
 
 pub mod error;
+pub mod frames;
 pub mod model;
 pub mod schema;
 pub mod spans;

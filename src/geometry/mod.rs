@@ -3,6 +3,7 @@
 
 pub mod bspline;
 pub mod leaflet;
+pub mod track;
 
 pub use bspline::BSpline;
 pub use leaflet::resample_leaflet;

@@ -2,6 +2,7 @@
 //! convex cross-check with clarabel, and the two simulation modes.
 
 pub mod convex;
+pub mod cycle;
 pub mod kernels;
 pub mod kinematic;
 pub mod mechanical;

@@ -9,6 +9,7 @@
 use super::kernels;
 use crate::case::{Case, ChordaKind, PointRef, Side};
 use crate::tissue::SegmentLaw;
+use crate::tissue::five_element::{self, ArmState, Params};
 use crate::{Real, Vec2};
 use nalgebra::{DMatrix, DVector, Matrix2};
 
@@ -141,6 +142,44 @@ pub struct Network {
     pub papillary_nodes: Vec<u32>,
     /// Thickness of each leaflet (AL, PL), mm.
     pub thickness_mm: [Real; 2],
+    /// During a cycle: the viscoelastic step every non-linear segment takes
+    /// (static solves leave it `None` and use the instantaneous law).
+    pub visco: Option<ViscoStep>,
+}
+
+/// The step of the five-element law the segments take in a cycle.
+#[derive(Clone, Debug)]
+pub struct ViscoStep {
+    /// Step length h, s.
+    pub h: Real,
+    /// Arm state of each segment at the start of the step.
+    pub state: Vec<ArmState>,
+}
+
+/// The five-element parameters of a law, `None` for a purely elastic one
+/// (linear chordae and PTFE neochordae have no dashpots).
+pub fn visco_params(law: &SegmentLaw) -> Option<Params> {
+    match law {
+        SegmentLaw::Linear { .. } => None,
+        SegmentLaw::FiveElement(p) => Some(Params::Constant(*p)),
+        SegmentLaw::Table1 => Some(Params::Table1),
+    }
+}
+
+impl Network {
+    /// Force and tangent of segment `k` at elongation `e` (static law, or
+    /// the viscoelastic step during a cycle).
+    #[inline]
+    pub fn segment_law(&self, k: usize, e: Real) -> (Real, Real) {
+        let s = &self.segments[k];
+        if let Some(v) = &self.visco
+            && let Some(p) = visco_params(&s.law)
+        {
+            let r = five_element::step(&p, &v.state[k], e, v.h);
+            return (r.force, r.tangent);
+        }
+        s.law.static_tension(e)
+    }
 }
 
 /// Scratch for assembly and Newton: reused across solves, never serialised.
@@ -336,6 +375,7 @@ impl Network {
                 case.leaflet(Side::AL).thickness_mm,
                 case.leaflet(Side::PL).thickness_mm,
             ],
+            visco: None,
         }
     }
 
@@ -413,7 +453,7 @@ impl Network {
             r: &mut ws.r,
             jac: if jacobian { Some(&mut ws.jac) } else { None },
         };
-        for s in &self.segments {
+        for (k, s) in self.segments.iter().enumerate() {
             if !s.active {
                 continue;
             }
@@ -423,11 +463,11 @@ impl Network {
             }
             let d = x[b] - x[a];
             let l = d.norm();
-            let (f, k) = s.law.static_tension(l - s.rest);
-            if f == 0.0 && k == 0.0 {
+            let (f, kt) = self.segment_law(k, l - s.rest);
+            if f == 0.0 && kt == 0.0 {
                 continue;
             }
-            axial(&mut asm, a, b, d, l, f, k);
+            axial(&mut asm, a, b, d, l, f, kt);
         }
         for lk in &self.links {
             let (a, b) = (lk.a as usize, lk.b as usize);

@@ -100,7 +100,7 @@ pub fn segment_force(net: &Network, k: usize, x: &[Vec2]) -> Real {
         return 0.0;
     }
     let l = (x[s.b as usize] - x[s.a as usize]).norm();
-    s.law.static_tension(l - s.rest).0
+    net.segment_law(k, l - s.rest).0
 }
 
 /// Reads the frame off positions `x` with segment forces `forces`.

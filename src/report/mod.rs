@@ -2,6 +2,7 @@
 //! whole or not at all.
 
 pub mod json;
+pub mod svg;
 pub mod table;
 
 use std::io::Write;

@@ -8,6 +8,7 @@
 //! - [`suture`]: the PTFE neochord (c = E S / l0).
 //! - [`law`]: the segment law as the solvers see it.
 
+pub mod five_element;
 pub mod law;
 pub mod suture;
 pub mod table1;

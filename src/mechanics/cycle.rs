@@ -1,0 +1,526 @@
+//! One cardiac cycle in time (issue: the cardiac cycle): the prescribed
+//! points follow their periodic tracks, the pressure follows its waveform,
+//! the chordae are viscoelastic (five-element law, Table 1), and a chorda
+//! whose force passes its critical force ruptures and carries nothing from
+//! then on while the simulation goes on, so that a cascade is visible (the
+//! paper stopped at the first rupture).
+//!
+//! Each step is solved quasi-statically by Newton, warm-started from the
+//! previous step; a step that fails is split in halves (up to 6 times).
+//! At t = 0 the chordae are at zero stress (the paper's assumption) with
+//! their arms relaxed.
+
+use super::mechanical;
+use super::network::{FIXED, Mode, Network, ViscoStep, Workspace, visco_params};
+use super::newton::{self, NewtonSettings, NewtonStatus};
+use super::results::{self, Frame};
+use super::{SolveReport, Status};
+use crate::case::{Case, Side};
+use crate::circulation::{Waveform, WaveformError};
+use crate::geometry::track::{Track2, TrackError};
+use crate::tissue::five_element::{self, ArmState};
+use crate::{MMHG_TO_N_PER_MM2, Real, Vec2};
+
+/// Settings of a cycle run.
+#[derive(Clone, Copy, Debug)]
+pub struct CycleSettings {
+    /// Time step, s. Default 1 ms.
+    pub dt_s: Real,
+    /// Keep every n-th step as a frame (the last step is always kept).
+    /// Default 1.
+    pub every: usize,
+}
+
+impl Default for CycleSettings {
+    fn default() -> Self {
+        Self {
+            dt_s: 1e-3,
+            every: 1,
+        }
+    }
+}
+
+/// A rupture during the cycle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RuptureEvent {
+    /// Time of the step at whose end the force passed F*, s.
+    pub t_s: Real,
+    /// The chorda.
+    pub chorda: String,
+    /// Its force then, N.
+    pub force_n: Real,
+    /// Its critical force, N.
+    pub critical_n: Real,
+}
+
+/// Energy of one cycle, mJ (N·mm).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energy {
+    /// Work of the pressure on the leaflets (trapezoid over the steps of
+    /// force · displacement at every leaflet node).
+    pub work_pressure_mj: Real,
+    /// Energy dissipated in the chordae's dashpots (integral of F_i²/eta_i).
+    pub dissipated_mj: Real,
+}
+
+/// One time step's numbers, kept for every step (CSV, curves, summary).
+#[derive(Clone, Debug)]
+pub struct StepRecord {
+    /// Time, s.
+    pub t_s: Real,
+    /// Pressure, mmHg.
+    pub dp_mmhg: Real,
+    /// Force of every chorda (its largest segment force), N.
+    pub chorda_forces: Vec<Real>,
+    /// Coaptation, mm.
+    pub coaptation_mm: Real,
+    /// Prolapse, mm.
+    pub prolapse_mm: Real,
+}
+
+/// The outcome of a cycle.
+#[derive(Clone, Debug)]
+pub struct CycleResult {
+    /// The network at the end (ruptured chordae marked).
+    pub net: Network,
+    /// Status of the run; for a failure, the report of the failing step.
+    pub report: SolveReport,
+    /// Time at which the run failed, if it did.
+    pub failed_at_s: Option<Real>,
+    /// Frames kept (`every`), each a converged state.
+    pub frames: Vec<Frame>,
+    /// Every step's numbers.
+    pub steps: Vec<StepRecord>,
+    /// Ruptures in time order.
+    pub events: Vec<RuptureEvent>,
+    /// Energy over the simulated time.
+    pub energy: Energy,
+    /// The state at the step of the largest chorda force (for pictures).
+    pub peak_frame: Option<Frame>,
+    /// Tracks given but not used in this mode (e.g. free leaflet nodes in
+    /// the mechanical mode).
+    pub ignored_tracks: Vec<String>,
+}
+
+/// Input problems of a cycle (exit code 2 at the CLI).
+#[derive(Debug, thiserror::Error)]
+pub enum CycleError {
+    /// The pressure waveform cannot be built.
+    #[error(transparent)]
+    Waveform(#[from] WaveformError),
+    /// A track cannot be built.
+    #[error("motion track of `{point}`: {source}")]
+    Track {
+        /// The point.
+        point: String,
+        /// Why.
+        source: TrackError,
+    },
+    /// The frames file is invalid.
+    #[error(transparent)]
+    Frames(#[from] crate::case::frames::FramesError),
+    /// Settings out of range.
+    #[error("{0}")]
+    Settings(String),
+}
+
+/// The prescribed motion: a track per global node that has one.
+pub struct Motion {
+    tracks: Vec<(u32, Track2)>,
+    ignored: Vec<String>,
+}
+
+impl Motion {
+    /// Tracks of `case` for the points prescribed in `net`'s mode. Explicit
+    /// `[motion.track.*]` tables win over the frames file.
+    pub fn of(case: &Case, net: &Network) -> Result<Self, CycleError> {
+        let period = case.slice.period_s;
+        let mut tracks: Vec<(u32, Track2)> = Vec::new();
+        let mut ignored = Vec::new();
+        let mut add = |name: &str,
+                       tr: Result<Track2, TrackError>,
+                       tracks: &mut Vec<(u32, Track2)>|
+         -> Result<(), CycleError> {
+            let Some(g) = net.node(name) else {
+                ignored.push(name.to_string());
+                return Ok(());
+            };
+            if net.dof[g as usize] != FIXED {
+                ignored.push(name.to_string());
+                return Ok(());
+            }
+            let tr = tr.map_err(|source| CycleError::Track {
+                point: name.to_string(),
+                source,
+            })?;
+            if !tracks.iter().any(|(h, _)| *h == g) {
+                tracks.push((g, tr));
+            }
+            Ok(())
+        };
+        for t in &case.motion.tracks {
+            add(&t.point, Track2::new(&t.t_s, &t.xy_mm, period), &mut tracks)?;
+        }
+        if let Some(path) = &case.motion.frames_csv {
+            let frames = crate::case::frames::read_frames(path, None)?;
+            for p in frames.points.clone() {
+                if let Some(tr) = frames.track(&p, period) {
+                    add(&p, tr, &mut tracks)?;
+                }
+            }
+        }
+        Ok(Self { tracks, ignored })
+    }
+
+    /// Writes the prescribed positions at time t into `x`.
+    pub fn apply(&self, t: Real, x: &mut [Vec2]) {
+        for (g, tr) in &self.tracks {
+            x[*g as usize] = tr.eval(t);
+        }
+    }
+
+    /// Whether any point moves.
+    pub fn is_empty(&self) -> bool {
+        self.tracks.is_empty()
+    }
+}
+
+/// Pressure forces on every leaflet node at `x` (N), as the mechanical
+/// assembly applies them: dp w l along each link's atrial normal, half to
+/// each end. Used for the work of the pressure in both modes.
+fn pressure_forces(net: &Network, case: &Case, x: &[Vec2], dp: Real, out: &mut Vec<(u32, Vec2)>) {
+    out.clear();
+    let hx = [
+        x[net.leaflet_nodes[0][0] as usize].x,
+        x[net.leaflet_nodes[1][0] as usize].x,
+    ];
+    let w = case.slice.width_mm;
+    for side in Side::BOTH {
+        let i = side as usize;
+        let sign = if hx[i] < hx[1 - i] || (hx[i] == hx[1 - i] && i == 0) {
+            1.0
+        } else {
+            -1.0
+        };
+        let nodes = &net.leaflet_nodes[i];
+        for wn in nodes.windows(2) {
+            let d = x[wn[1] as usize] - x[wn[0] as usize];
+            let f = Vec2::new(-d.y, d.x) * (0.5 * dp * w * sign);
+            out.push((wn[0], f));
+            out.push((wn[1], f));
+        }
+    }
+}
+
+struct Runner<'a> {
+    case: &'a Case,
+    net: Network,
+    ws: Workspace,
+    motion: Motion,
+    wave: Waveform,
+    x: Vec<Vec2>,
+    state: Vec<ArmState>,
+    energy: Energy,
+    pf0: Vec<(u32, Vec2)>,
+    pf1: Vec<(u32, Vec2)>,
+    iterations: usize,
+    residual: Real,
+}
+
+impl Runner<'_> {
+    fn dp(&self, t: Real) -> Real {
+        match self.net.mode {
+            Mode::Mechanical => self.wave.at(t) * MMHG_TO_N_PER_MM2,
+            Mode::Kinematic => 0.0,
+        }
+    }
+
+    /// Advances from t0 to t1, splitting the step on failure.
+    fn advance(&mut self, t0: Real, t1: Real, depth: u32) -> Result<(), SolveReport> {
+        let x0 = self.x.clone();
+        self.motion.apply(t1, &mut self.x);
+        self.net.visco = Some(ViscoStep {
+            h: t1 - t0,
+            state: self.state.clone(),
+        });
+        let dp1 = self.dp(t1);
+        let rep = newton::solve(
+            &self.net,
+            &mut self.x,
+            dp1,
+            &NewtonSettings::default(),
+            &mut self.ws,
+        );
+        self.iterations += rep.iterations;
+        if rep.status != NewtonStatus::Converged {
+            self.x = x0;
+            if depth < 6 {
+                let tm = 0.5 * (t0 + t1);
+                self.advance(t0, tm, depth + 1)?;
+                return self.advance(tm, t1, depth + 1);
+            }
+            let status = match rep.status {
+                NewtonStatus::NonFinite(g) => Status::NonFinite {
+                    node: self.net.names[g as usize].clone(),
+                },
+                other => {
+                    if let Some(node) = mechanical::unheld_leaflet(&self.net)
+                        .filter(|_| self.net.mode == Mode::Mechanical)
+                    {
+                        Status::Flail { node }
+                    } else {
+                        Status::NotConverged {
+                            reason: format!("step {t0:.4}-{t1:.4} s: newton {other:?}"),
+                        }
+                    }
+                }
+            };
+            return Err(SolveReport {
+                status,
+                iterations: self.iterations,
+                residual_n: rep.residual_n,
+                method: "cycle",
+            });
+        }
+        self.residual = rep.residual_n;
+        // Commit the step: arm states, dissipation, pressure work.
+        let h = t1 - t0;
+        for (k, s) in self.net.segments.iter().enumerate() {
+            let Some(p) = visco_params(&s.law) else {
+                continue;
+            };
+            let e = (self.x[s.b as usize] - self.x[s.a as usize]).norm() - s.rest;
+            if s.active {
+                let r = five_element::step(&p, &self.state[k], e, h);
+                self.energy.dissipated_mj += r.dissipated;
+                self.state[k] = ArmState {
+                    e0: e.max(0.0),
+                    f1: r.f1,
+                    f2: r.f2,
+                };
+            } else {
+                self.state[k] = ArmState::default();
+            }
+        }
+        let dp0 = self.wave.at(t0) * MMHG_TO_N_PER_MM2;
+        let dp1r = self.wave.at(t1) * MMHG_TO_N_PER_MM2;
+        let mut pf0 = std::mem::take(&mut self.pf0);
+        let mut pf1 = std::mem::take(&mut self.pf1);
+        pressure_forces(&self.net, self.case, &x0, dp0, &mut pf0);
+        pressure_forces(&self.net, self.case, &self.x, dp1r, &mut pf1);
+        for ((g, f0), (_, f1)) in pf0.iter().zip(&pf1) {
+            let d = self.x[*g as usize] - x0[*g as usize];
+            self.energy.work_pressure_mj += 0.5 * (f0 + f1).dot(&d);
+        }
+        self.pf0 = pf0;
+        self.pf1 = pf1;
+        Ok(())
+    }
+
+    fn frame(&self, t: Real) -> Frame {
+        let forces = results::static_forces(&self.net, &self.x);
+        results::frame(
+            &self.net,
+            &self.x,
+            &forces,
+            t,
+            self.wave.at(t),
+            self.residual,
+        )
+    }
+}
+
+/// Simulates one period of `case` in `mode` from t = 0.
+pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleResult, CycleError> {
+    if !(settings.dt_s > 0.0 && settings.dt_s <= case.slice.period_s / 4.0) {
+        return Err(CycleError::Settings(format!(
+            "time step {} ms is out of range: expected (0, {}] ms (a quarter of the period)",
+            settings.dt_s * 1e3,
+            case.slice.period_s * 250.0
+        )));
+    }
+    if settings.every == 0 {
+        return Err(CycleError::Settings("--every must be at least 1".into()));
+    }
+    let wave = Waveform::of(case)?;
+    let net = Network::build(case, mode);
+    let motion = Motion::of(case, &net)?;
+    let ignored_tracks = motion.ignored.clone();
+    let ws = Workspace::new(&net);
+    let nseg = net.segments.len();
+    let mut r = Runner {
+        case,
+        x: net.ref_pos.clone(),
+        net,
+        ws,
+        motion,
+        wave,
+        state: vec![ArmState::default(); nseg],
+        energy: Energy::default(),
+        pf0: Vec::new(),
+        pf1: Vec::new(),
+        iterations: 0,
+        residual: 0.0,
+    };
+    let period = case.slice.period_s;
+    let nsteps = (period / settings.dt_s).round().max(1.0) as usize;
+    let dt = period / nsteps as Real;
+    let mut frames = Vec::new();
+    let mut steps = Vec::new();
+    let mut events = Vec::new();
+    let mut peak: (Real, Option<Frame>) = (-1.0, None);
+
+    // t = 0: zero stress; the static balance at the t = 0 positions and
+    // pressure (instantaneous law).
+    r.motion.apply(0.0, &mut r.x);
+    if mode == Mode::Mechanical {
+        if let Some(node) = mechanical::unheld_leaflet(&r.net) {
+            return Ok(failed(
+                r,
+                Status::Flail { node },
+                0.0,
+                frames,
+                steps,
+                events,
+                ignored_tracks,
+            ));
+        }
+        let dp0 = r.dp(0.0);
+        let rep = mechanical::solve_from_rest(&r.net, &mut r.x, dp0, &mut r.ws);
+        if !rep.status.is_converged() {
+            let st = rep.status.clone();
+            return Ok(failed(r, st, 0.0, frames, steps, events, ignored_tracks));
+        }
+        r.residual = rep.residual_n;
+    } else {
+        let rep = super::kinematic::solve(&r.net, &mut r.x, false, &mut r.ws);
+        if !rep.status.is_converged() {
+            let st = rep.status.clone();
+            return Ok(failed(r, st, 0.0, frames, steps, events, ignored_tracks));
+        }
+        r.residual = rep.residual_n;
+    }
+    let record = |r: &Runner,
+                  t: Real,
+                  steps: &mut Vec<StepRecord>,
+                  peak: &mut (Real, Option<Frame>)|
+     -> Frame {
+        let f = r.frame(t);
+        let cf: Vec<Real> = f.chordae.iter().map(|c| c.force_n).collect();
+        let m = cf.iter().cloned().fold(0.0, Real::max);
+        steps.push(StepRecord {
+            t_s: t,
+            dp_mmhg: f.dp_mmhg,
+            chorda_forces: cf,
+            coaptation_mm: f.coaptation_mm,
+            prolapse_mm: f.prolapse_mm,
+        });
+        if m > peak.0 {
+            *peak = (m, Some(f.clone()));
+        }
+        f
+    };
+    frames.push(record(&r, 0.0, &mut steps, &mut peak));
+    for n in 0..nsteps {
+        let (t0, t1) = (n as Real * dt, (n + 1) as Real * dt);
+        let saved_x = r.x.clone();
+        let saved_state = r.state.clone();
+        let saved_energy = r.energy;
+        loop {
+            if let Err(rep) = r.advance(t0, t1, 0) {
+                let st = rep.status.clone();
+                let mut res = failed(r, st, t1, frames, steps, events, ignored_tracks);
+                res.report.residual_n = rep.residual_n;
+                return Ok(res);
+            }
+            // Ruptures at the end of the step: roll back and redo the step
+            // without them (a cascade within one step is found the same way).
+            let forces = results::static_forces(&r.net, &r.x);
+            let mut broke = false;
+            for ci in 0..r.net.chordae.len() {
+                let ch = &r.net.chordae[ci];
+                if ch.ruptured {
+                    continue;
+                }
+                let f = ch.segments.clone().map(|k| forces[k]).fold(0.0, Real::max);
+                if f > ch.critical_n {
+                    events.push(RuptureEvent {
+                        t_s: t1,
+                        chorda: ch.name.clone(),
+                        force_n: f,
+                        critical_n: ch.critical_n,
+                    });
+                    let cut: Vec<bool> = ch
+                        .segments
+                        .clone()
+                        .map(|k| !r.net.segments[k].active)
+                        .collect();
+                    r.net.set_ruptured(ci, true, &cut);
+                    broke = true;
+                }
+            }
+            if !broke {
+                break;
+            }
+            r.x = saved_x.clone();
+            r.state = saved_state.clone();
+            r.energy = saved_energy;
+            if mode == Mode::Mechanical
+                && let Some(node) = mechanical::unheld_leaflet(&r.net)
+            {
+                return Ok(failed(
+                    r,
+                    Status::Flail { node },
+                    t1,
+                    frames,
+                    steps,
+                    events,
+                    ignored_tracks,
+                ));
+            }
+        }
+        let f = record(&r, t1, &mut steps, &mut peak);
+        if (n + 1) % settings.every == 0 || n + 1 == nsteps {
+            frames.push(f);
+        }
+    }
+    let report = SolveReport::converged(r.iterations, r.residual, "cycle");
+    Ok(CycleResult {
+        net: r.net,
+        report,
+        failed_at_s: None,
+        frames,
+        steps,
+        events,
+        energy: r.energy,
+        peak_frame: peak.1,
+        ignored_tracks,
+    })
+}
+
+fn failed(
+    r: Runner,
+    status: Status,
+    t: Real,
+    frames: Vec<Frame>,
+    steps: Vec<StepRecord>,
+    events: Vec<RuptureEvent>,
+    ignored_tracks: Vec<String>,
+) -> CycleResult {
+    CycleResult {
+        report: SolveReport {
+            status,
+            iterations: r.iterations,
+            residual_n: r.residual,
+            method: "cycle",
+        },
+        net: r.net,
+        failed_at_s: Some(t),
+        frames,
+        steps,
+        events,
+        energy: r.energy,
+        peak_frame: None,
+        ignored_tracks,
+    }
+}
