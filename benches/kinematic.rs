@@ -11,8 +11,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 fn bench(c: &mut Criterion) {
-    let case =
-        case::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/intact.toml")).unwrap();
+    let case = case::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/intact.toml")).unwrap();
     // Leaflet positions from the mechanical solve at peak pressure: the
     // kinematic mode's input is exactly such prescribed positions.
     let mech = chordplan::mechanics::simulate::static_solve(&case, Mode::Mechanical);
@@ -30,10 +29,7 @@ fn bench(c: &mut Criterion) {
     let rep = kinematic::solve(&net, &mut x, false, &mut ws);
     assert!(rep.status.is_converged(), "{rep:?}");
     let forces = chordplan::mechanics::results::static_forces(&net, &x);
-    assert!(
-        forces.iter().filter(|f| **f > 0.0).count() >= 8,
-        "{forces:?}"
-    );
+    assert!(forces.iter().filter(|f| **f > 0.0).count() >= 8, "{forces:?}");
     c.bench_function("kinematic_solve_intact_10_chordae", |b| {
         b.iter(|| {
             x.copy_from_slice(&x0);

@@ -35,13 +35,7 @@ fn bench(c: &mut Criterion) {
     let mut base = net.ref_pos.clone();
     let rep = mechanical::solve_from_rest(&net, &mut base, dp, &mut ws);
     assert!(rep.status.is_converged(), "{rep:?}");
-    let seg = net
-        .chordae
-        .iter()
-        .find(|ch| ch.kind == chordplan::case::ChordaKind::Neochord)
-        .unwrap()
-        .segments
-        .start;
+    let seg = net.chordae.iter().find(|ch| ch.kind == chordplan::case::ChordaKind::Neochord).unwrap().segments.start;
     let l0 = net.segments[seg].rest;
     let suture = chordplan::tissue::Suture::default();
     let mut flip = false;

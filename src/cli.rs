@@ -60,6 +60,22 @@ enum Command {
         #[arg(long, value_name = "DIR", requires = "cycle")]
         csv: Option<PathBuf>,
     },
+    /// Analyse digitised echo frames (paper section 2): displacement curves,
+    /// tracks relative to the hinge, and their fit y = b exp(a x).
+    Motion {
+        /// The frames file: columns t_s,point,x_mm,y_mm, one row per point
+        /// per frame.
+        frames: PathBuf,
+        /// Write the analysis as JSON to FILE (`-` for stdout).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+        /// Write displacement curves and relative tracks as CSV into DIR.
+        #[arg(long, value_name = "DIR")]
+        csv: Option<PathBuf>,
+        /// Draw the displacement curves as SVG into DIR.
+        #[arg(long, value_name = "DIR")]
+        svg: Option<PathBuf>,
+    },
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -116,44 +132,25 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             Ok(ExitCode::SUCCESS)
         }
-        Command::Simulate {
-            case,
-            mode,
-            json: out,
-            svg,
-            cycle,
-            dt_ms,
-            every,
-            csv,
-        } => {
+        Command::Simulate { case, mode, json: out, svg, cycle, dt_ms, every, csv } => {
             let c = load(&case)?;
             let mode = match mode {
                 ModeArg::Kinematic => Mode::Kinematic,
                 ModeArg::Mechanical => Mode::Mechanical,
             };
             if cycle {
-                return run_cycle(
-                    &c,
-                    mode,
-                    dt_ms,
-                    every,
-                    out.as_deref(),
-                    csv.as_deref(),
-                    svg.as_deref(),
-                );
+                return run_cycle(&c, mode, dt_ms, every, out.as_deref(), csv.as_deref(), svg.as_deref());
             }
             let o = simulate::static_solve(&c, mode);
             report_outcome(&c, &o, out.as_deref(), svg.as_deref())
         }
+        Command::Motion { frames, json: out, csv, svg } => {
+            run_motion(&frames, out.as_deref(), csv.as_deref(), svg.as_deref())
+        }
     }
 }
 
-fn report_outcome(
-    c: &Case,
-    o: &Outcome,
-    out: Option<&Path>,
-    svg: Option<&Path>,
-) -> Result<ExitCode> {
+fn report_outcome(c: &Case, o: &Outcome, out: Option<&Path>, svg: Option<&Path>) -> Result<ExitCode> {
     let doc = json::simulate_json(c, &o.net, &o.report, &o.frames, o.summary.as_ref());
     if let Some(p) = out {
         emit(p, &doc)?;
@@ -164,19 +161,13 @@ fn report_outcome(
             .with_context(|| format!("writing {}", p.display()))?;
     }
     if !o.report.status.is_converged() {
-        eprintln!(
-            "error: {}",
-            json::failure_line(c, &o.report.status, o.report.residual_n)
-        );
+        eprintln!("error: {}", json::failure_line(c, &o.report.status, o.report.residual_n));
         return Ok(ExitCode::from(1));
     }
     if out.is_none_or(|p| p.as_os_str() != "-")
         && let (Some(f), Some(s)) = (o.frames.first(), o.summary.as_ref())
     {
-        print!(
-            "{}",
-            table::simulate_table(&c.name, o.net.mode.as_str(), &o.report, f, s)
-        );
+        print!("{}", table::simulate_table(&c.name, o.net.mode.as_str(), &o.report, f, s));
     }
     Ok(ExitCode::SUCCESS)
 }
@@ -197,20 +188,10 @@ fn check_text(c: &Case) -> String {
             rest.iter().sum::<f64>()
         );
     }
-    let _ = writeln!(
-        s,
-        "  papillary tips: {}",
-        c.papillary
-            .iter()
-            .map(|p| p.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", ")
-    );
-    let _ = writeln!(
-        s,
-        "  {:<16} {:<9} {:>6} {:>9} {:>12}  state",
-        "chorda", "kind", "segs", "S [mm²]", "critical [N]"
-    );
+    let _ =
+        writeln!(s, "  papillary tips: {}", c.papillary.iter().map(|p| p.name.as_str()).collect::<Vec<_>>().join(", "));
+    let _ =
+        writeln!(s, "  {:<16} {:<9} {:>6} {:>9} {:>12}  state", "chorda", "kind", "segs", "S [mm²]", "critical [N]");
     for ch in &c.chordae {
         let _ = writeln!(
             s,
@@ -238,10 +219,7 @@ fn run_cycle(
     csv: Option<&Path>,
     svg_dir: Option<&Path>,
 ) -> Result<ExitCode> {
-    let settings = CycleSettings {
-        dt_s: dt_ms * 1e-3,
-        every,
-    };
+    let settings = CycleSettings { dt_s: dt_ms * 1e-3, every };
     let res = match cycle::run(c, mode, &settings) {
         Ok(r) => r,
         Err(e @ (CycleError::Waveform(_) | CycleError::Settings(_))) => {
@@ -276,11 +254,7 @@ fn run_cycle(
                 .iter()
                 .enumerate()
                 .map(|(k, ch)| {
-                    (
-                        ch.name.clone(),
-                        res.steps.iter().map(|s| s.chorda_forces[k]).collect(),
-                        Some(ch.critical_n),
-                    )
+                    (ch.name.clone(), res.steps.iter().map(|s| s.chorda_forces[k]).collect(), Some(ch.critical_n))
                 })
                 .collect();
             let p = dir.join(format!("{}-forces.svg", c.name));
@@ -333,13 +307,7 @@ fn cycle_text(c: &Case, doc: &json::CycleJson) -> String {
         let _ = writeln!(
             s,
             "peak {:.4} N in {} at t = {:.3} s, max utilisation {:.4}, cv {:.4}, coaptation {:.2} mm, prolapse {:.2} mm",
-            m.peak_force_n,
-            m.peak_chorda,
-            m.peak_t_s,
-            m.max_utilisation,
-            m.cv,
-            m.coaptation_mm,
-            m.prolapse_mm
+            m.peak_force_n, m.peak_chorda, m.peak_t_s, m.max_utilisation, m.cv, m.coaptation_mm, m.prolapse_mm
         );
         let _ = writeln!(
             s,
@@ -348,4 +316,94 @@ fn cycle_text(c: &Case, doc: &json::CycleJson) -> String {
         );
     }
     s
+}
+
+fn run_motion(path: &Path, out: Option<&Path>, csv: Option<&Path>, svg_dir: Option<&Path>) -> Result<ExitCode> {
+    use chordplan::analysis::{ExpFit, analyse};
+    use std::fmt::Write;
+    let frames = chordplan::case::frames::read_frames(path, None).map_err(|e| InvalidInput(e.to_string()))?;
+    let a = analyse(&frames);
+    #[derive(serde::Serialize)]
+    struct Doc<'a> {
+        frames: String,
+        times_s: &'a [f64],
+        nodes: &'a [chordplan::analysis::NodeMotion],
+    }
+    let doc = Doc { frames: path.display().to_string(), times_s: &a.times_s, nodes: &a.nodes };
+    if let Some(p) = out {
+        emit(p, &doc)?;
+    }
+    if let Some(dir) = csv {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let mut d = String::from("t_s");
+        let mut r = String::from("t_s");
+        for n in &a.nodes {
+            let _ = write!(d, ",{}", n.point);
+            let _ = write!(r, ",{0}_x_mm,{0}_y_mm", n.point);
+        }
+        d.push('\n');
+        r.push('\n');
+        for (k, t) in a.times_s.iter().enumerate() {
+            let _ = write!(d, "{t}");
+            let _ = write!(r, "{t}");
+            for n in &a.nodes {
+                match n.displacement_mm.get(k) {
+                    Some(v) => {
+                        let _ = write!(d, ",{v}");
+                    }
+                    None => d.push(','),
+                }
+                match n.relative_mm.get(k) {
+                    Some(v) => {
+                        let _ = write!(r, ",{},{}", v.x, v.y);
+                    }
+                    None => r.push_str(",,"),
+                }
+            }
+            d.push('\n');
+            r.push('\n');
+        }
+        for (name, text) in [("displacement.csv", d), ("relative.csv", r)] {
+            let p = dir.join(name);
+            report::write_output(&p, text.as_bytes()).with_context(|| format!("writing {}", p.display()))?;
+        }
+    }
+    if let Some(dir) = svg_dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        let series: Vec<(String, Vec<f64>, Option<f64>)> =
+            a.nodes.iter().map(|n| (n.point.clone(), n.displacement_mm.clone(), None)).collect();
+        let p = dir.join("displacement.svg");
+        let title = format!("displacement curves d_n(t) of {}", path.display());
+        report::write_output(
+            &p,
+            svg::line_chart_svg(&title, "t [s]", "displacement [mm]", &a.times_s, &series).as_bytes(),
+        )
+        .with_context(|| format!("writing {}", p.display()))?;
+    }
+    if out.is_none_or(|p| p.as_os_str() != "-") {
+        let mut s = String::new();
+        let _ = writeln!(s, "{}: {} frames, {} leaflet nodes", path.display(), a.times_s.len(), a.nodes.len());
+        let _ = writeln!(
+            s,
+            "{:<8} {:>10} {:>12} {:>12} {:>8} {:>10}",
+            "node", "max d [mm]", "a [1/mm]", "b [mm]", "R2", "rms [mm]"
+        );
+        for n in &a.nodes {
+            let dmax = n.displacement_mm.iter().cloned().fold(0.0, f64::max);
+            match &n.fit {
+                ExpFit::Fitted { a, b, r2, rms_mm } => {
+                    let _ = writeln!(
+                        s,
+                        "{:<8} {:>10.3} {:>12.5} {:>12.5} {:>8.4} {:>10.4}",
+                        n.point, dmax, a, b, r2, rms_mm
+                    );
+                }
+                ExpFit::NotFitted { reason } => {
+                    let _ = writeln!(s, "{:<8} {:>10.3}  no fit: {reason}", n.point, dmax);
+                }
+            }
+        }
+        print!("{s}");
+    }
+    Ok(ExitCode::SUCCESS)
 }

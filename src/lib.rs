@@ -13,6 +13,7 @@
 // Index loops mirror the equations (sums over nodes, rows of Table 1).
 #![allow(clippy::needless_range_loop)]
 
+pub mod analysis;
 pub mod case;
 pub mod circulation;
 pub mod geometry;

@@ -53,10 +53,7 @@ rest_mm = [15.2, 4.0, 4.0]
     let b = x[net.node("Y/b").unwrap() as usize];
     assert!((b - Vec2::new(0.0, -4.0)).norm() < 1e-10, "b = {b:?}");
     let f = results::static_forces(&net, &x);
-    assert!(
-        (f[0] - 1.6).abs() < 1e-10 && (f[1] - 1.0).abs() < 1e-10 && (f[2] - 1.0).abs() < 1e-10,
-        "{f:?}"
-    );
+    assert!((f[0] - 1.6).abs() < 1e-10 && (f[1] - 1.0).abs() < 1e-10 && (f[2] - 1.0).abs() < 1e-10, "{f:?}");
 }
 
 /// With zero rest lengths the linear springs are taut everywhere and the
@@ -143,12 +140,9 @@ rest_mm = [30.0, 30.0, 30.0]
 /// the instantaneous tangent E_p + E_1 + E_2) and the Table 2 critical forces.
 #[test]
 fn single_chorda_at_known_stretch_matches_table1() {
-    for (dl, expected) in [
-        (0.5, 0.755),
-        (1.0, 1.51),
-        (2.0, 1.51 + 0.5 * (1.51 + 2.56)),
-        (7.0, 31.1 - 0.5 * 7.58 + 7.58 * 1.5),
-    ] {
+    for (dl, expected) in
+        [(0.5, 0.755), (1.0, 1.51), (2.0, 1.51 + 0.5 * (1.51 + 2.56)), (7.0, 31.1 - 0.5 * 7.58 + 7.58 * 1.5)]
+    {
         let text = format!(
             r#"{VALVE}
 [[chorda]]
@@ -160,18 +154,13 @@ tissue = "disease"
 "#
         );
         let case0 = case_from(&text);
-        let l =
-            (case0.leaflet(chordplan::case::Side::AL).nodes[10] - case0.papillary[0].pos).norm();
-        let text = text.replace(
-            "tissue = \"disease\"",
-            &format!("tissue = \"disease\"\nrest_mm = [{}]", l - dl),
-        );
+        let l = (case0.leaflet(chordplan::case::Side::AL).nodes[10] - case0.papillary[0].pos).norm();
+        let text = text.replace("tissue = \"disease\"", &format!("tissue = \"disease\"\nrest_mm = [{}]", l - dl));
         let case = case_from(&text);
         let (net, x, rep) = solve(&case);
         assert_eq!(rep.status, Status::Converged);
         let f = results::static_forces(&net, &x)[0];
-        let exact =
-            chordplan::tissue::table1::integrate(&chordplan::tissue::table1::INSTANTANEOUS, dl).0;
+        let exact = chordplan::tissue::table1::integrate(&chordplan::tissue::table1::INSTANTANEOUS, dl).0;
         if dl <= 2.0 {
             assert!((exact - expected).abs() < 1e-12);
         }
@@ -203,10 +192,7 @@ fn random_tree_case(
         }
     }
     let n = segs.len();
-    let seg_s: Vec<String> = segs
-        .iter()
-        .map(|(a, b)| format!("[\"{a}\", \"{b}\"]"))
-        .collect();
+    let seg_s: Vec<String> = segs.iter().map(|(a, b)| format!("[\"{a}\", \"{b}\"]")).collect();
     let cs: Vec<String> = (0..n).map(|k| format!("{}", c[k % c.len()])).collect();
     let case = format!(
         "{VALVE}\n[[chorda]]\nname = \"T\"\nkind = \"basal\"\ninner_mm = {{ {} }}\nsegments = [{}]\ncross_section_mm2 = 1.0\nlaw = \"linear\"\nstiffness_n_per_mm = [{}]\n",
@@ -239,27 +225,14 @@ fn tree_strategy() -> impl Strategy<Value = String> {
             )
         })
         .prop_map(|(pos, par, leaves, c, rs)| {
-            let parents: Vec<Option<usize>> = (0..pos.len())
-                .map(|k| {
-                    if k == 0 || par[k] % 3 == 0 {
-                        None
-                    } else {
-                        Some(par[k] % k)
-                    }
-                })
-                .collect();
+            let parents: Vec<Option<usize>> =
+                (0..pos.len()).map(|k| if k == 0 || par[k] % 3 == 0 { None } else { Some(par[k] % k) }).collect();
             // Disjoint leaflet ends per inner node (a shared end would close
             // a cycle through the leaflet node); one or two each.
             let leaves: Vec<Vec<usize>> = leaves
                 .iter()
                 .enumerate()
-                .map(|(k, v)| {
-                    if v.len() > 1 {
-                        vec![1 + 2 * k, 2 + 2 * k]
-                    } else {
-                        vec![1 + 2 * k]
-                    }
-                })
+                .map(|(k, v)| if v.len() > 1 { vec![1 + 2 * k, 2 + 2 * k] } else { vec![1 + 2 * k] })
                 .collect();
             random_tree_case(&pos, &parents, &leaves, &c, &rs)
         })

@@ -23,11 +23,7 @@ fn solve(name: &str) -> Outcome {
 }
 
 fn force(f: &Frame, chorda: &str) -> f64 {
-    f.chordae
-        .iter()
-        .find(|c| c.name == chorda)
-        .unwrap_or_else(|| panic!("no chorda {chorda}"))
-        .force_n
+    f.chordae.iter().find(|c| c.name == chorda).unwrap_or_else(|| panic!("no chorda {chorda}")).force_n
 }
 
 /// Total chordal force pulling on each leaflet node named in `nodes`.
@@ -37,13 +33,7 @@ fn node_loads(o: &Outcome, nodes: &[&str]) -> Vec<f64> {
         .iter()
         .map(|n| {
             let g = o.net.node(n).unwrap();
-            o.net
-                .segments
-                .iter()
-                .zip(&f.segments)
-                .filter(|(s, _)| s.a == g || s.b == g)
-                .map(|(_, st)| st.force_n)
-                .sum()
+            o.net.segments.iter().zip(&f.segments).filter(|(s, _)| s.a == g || s.b == g).map(|(_, st)| st.force_n).sum()
         })
         .collect()
 }
@@ -57,19 +47,8 @@ fn every_problem_balances_to_1e_9_newton() {
             let c = case::load(&p).unwrap_or_else(|e| panic!("{e}"));
             for mode in [Mode::Mechanical, Mode::Kinematic] {
                 let o = simulate::static_solve(&c, mode);
-                assert_eq!(
-                    o.report.status,
-                    Status::Converged,
-                    "{}: {mode:?} {:?}",
-                    p.display(),
-                    o.report
-                );
-                assert!(
-                    o.report.residual_n < 1e-9,
-                    "{}: residual {}",
-                    p.display(),
-                    o.report.residual_n
-                );
+                assert_eq!(o.report.status, Status::Converged, "{}: {mode:?} {:?}", p.display(), o.report);
+                assert!(o.report.residual_n < 1e-9, "{}: residual {}", p.display(), o.report.residual_n);
             }
             n += 1;
         }
@@ -81,18 +60,8 @@ fn every_problem_balances_to_1e_9_newton() {
 fn broken_marginal_chorda_overloads_its_neighbours() {
     let intact = solve("intact.toml");
     for (file, broken, neighbours, node) in [
-        (
-            "broken-marginal-al.toml",
-            "A-marg-2",
-            ["A-marg-1", "A-marg-3"],
-            "AL:9",
-        ),
-        (
-            "broken-marginal-pl.toml",
-            "P-marg-2",
-            ["P-marg-1", "P-marg-3"],
-            "PL:7",
-        ),
+        ("broken-marginal-al.toml", "A-marg-2", ["A-marg-1", "A-marg-3"], "AL:9"),
+        ("broken-marginal-pl.toml", "P-marg-2", ["P-marg-1", "P-marg-3"], "PL:7"),
     ] {
         let b = solve(file);
         let (fi, fb) = (&intact.frames[0], &b.frames[0]);
@@ -101,12 +70,7 @@ fn broken_marginal_chorda_overloads_its_neighbours() {
         assert!(node_loads(&b, &[node])[0] < 1e-12);
         assert!(node_loads(&intact, &[node])[0] > 0.02);
         for n in neighbours {
-            assert!(
-                force(fb, n) > 1.1 * force(fi, n),
-                "{file}: {n} {} -> {}",
-                force(fi, n),
-                force(fb, n)
-            );
+            assert!(force(fb, n) > 1.1 * force(fi, n), "{file}: {n} {} -> {}", force(fi, n), force(fb, n));
         }
     }
 }
@@ -124,25 +88,12 @@ fn four_neochordae_make_the_margin_uniform_and_lower_the_peak() {
         let m = v.iter().sum::<f64>() / v.len() as f64;
         (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt() / m
     };
-    assert!(
-        cv_all(&lr) < 0.8 * cv_all(&lb),
-        "margin cv {} -> {}",
-        cv_all(&lb),
-        cv_all(&lr)
-    );
+    assert!(cv_all(&lr) < 0.8 * cv_all(&lb), "margin cv {} -> {}", cv_all(&lb), cv_all(&lr));
     let peak = |o: &Outcome| node_loads(o, &margin).iter().cloned().fold(0.0, f64::max);
-    assert!(
-        peak(&repaired) < 0.95 * peak(&broken),
-        "peak margin load {} -> {}",
-        peak(&broken),
-        peak(&repaired)
-    );
+    assert!(peak(&repaired) < 0.95 * peak(&broken), "peak margin load {} -> {}", peak(&broken), peak(&repaired));
     // Every native marginal chorda left carries less.
     for n in ["A-marg-1", "A-marg-3", "P-marg-1", "P-marg-3"] {
-        assert!(
-            force(&repaired.frames[0], n) < force(&broken.frames[0], n),
-            "{n}"
-        );
+        assert!(force(&repaired.frames[0], n) < force(&broken.frames[0], n), "{n}");
     }
 }
 
@@ -153,38 +104,18 @@ fn cutting_the_seagull_segment_shifts_its_load_to_its_siblings() {
     let dp = c.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
     let mut ws = Workspace::new(&net);
     let mut x = net.ref_pos.clone();
-    assert!(
-        mechanical::solve_from_rest(&net, &mut x, dp, &mut ws)
-            .status
-            .is_converged()
-    );
-    let ci = net
-        .chordae
-        .iter()
-        .position(|ch| ch.name == "A-basal")
-        .unwrap();
+    assert!(mechanical::solve_from_rest(&net, &mut x, dp, &mut ws).status.is_converged());
+    let ci = net.chordae.iter().position(|ch| ch.name == "A-basal").unwrap();
     let segs = net.chordae[ci].segments.clone();
-    let before: Vec<f64> = segs
-        .clone()
-        .map(|k| results::segment_force(&net, k, &x))
-        .collect();
+    let before: Vec<f64> = segs.clone().map(|k| results::segment_force(&net, k, &x)).collect();
     // The central segment (index 2, b -> AL:4) is the short one.
     net.segments[segs.start + 2].active = false;
     let rep = mechanical::resolve_warm(&net, &mut x, dp, &mut ws);
     assert!(rep.status.is_converged(), "{rep:?}");
-    let after: Vec<f64> = segs
-        .clone()
-        .map(|k| results::segment_force(&net, k, &x))
-        .collect();
-    assert!(
-        before[2] > 0.05,
-        "the seagull segment was loaded: {before:?}"
-    );
+    let after: Vec<f64> = segs.clone().map(|k| results::segment_force(&net, k, &x)).collect();
+    assert!(before[2] > 0.05, "the seagull segment was loaded: {before:?}");
     assert_eq!(after[2], 0.0);
-    assert!(
-        after[1] > before[1] && after[3] > before[3],
-        "siblings {before:?} -> {after:?}"
-    );
+    assert!(after[1] > before[1] && after[3] > before[3], "siblings {before:?} -> {after:?}");
     // The repair file (cut + two neochordae) lowers the peak of the chorda.
     let repaired = solve("seagull-cut.toml");
     let intact = solve("intact.toml");
@@ -196,28 +127,15 @@ fn disease_level_strength_raises_the_utilisation() {
     let h = solve("intact.toml");
     let d = solve("intact-disease.toml");
     let (sh, sd) = (h.summary.unwrap(), d.summary.unwrap());
-    assert!(
-        (sh.peak_force_n - sd.peak_force_n).abs() < 1e-12,
-        "same forces"
-    );
-    assert!(
-        sd.max_utilisation > 4.0 * sh.max_utilisation,
-        "{} -> {}",
-        sh.max_utilisation,
-        sd.max_utilisation
-    );
+    assert!((sh.peak_force_n - sd.peak_force_n).abs() < 1e-12, "same forces");
+    assert!(sd.max_utilisation > 4.0 * sh.max_utilisation, "{} -> {}", sh.max_utilisation, sd.max_utilisation);
 }
 
 #[test]
 fn broken_posterior_marginals_lose_coaptation() {
     let i = solve("intact.toml").summary.unwrap();
     let r = solve("regurgitation-pl.toml").summary.unwrap();
-    assert!(
-        i.coaptation_mm >= 4.0 && r.coaptation_mm < 4.0,
-        "{} -> {}",
-        i.coaptation_mm,
-        r.coaptation_mm
-    );
+    assert!(i.coaptation_mm >= 4.0 && r.coaptation_mm < 4.0, "{} -> {}", i.coaptation_mm, r.coaptation_mm);
     assert!(r.prolapse_mm > i.prolapse_mm);
 }
 
@@ -269,10 +187,7 @@ peak_mmhg = 100.0
     let dp = 100.0 * MMHG_TO_N_PER_MM2;
     let expected = dp * 4.0 * l * l / 2.0 / d;
     let f = force(&o.frames[0], "A");
-    assert!(
-        (f - expected).abs() < 1e-9 * expected,
-        "chorda {f} vs moment balance {expected}"
-    );
+    assert!((f - expected).abs() < 1e-9 * expected, "chorda {f} vs moment balance {expected}");
     // And the chorda force is its law at its length.
     assert!((f - 2.0 * ((pm - tip).norm() - (pm - Vec2::new(10.0, -2.0)).norm())).abs() < 1e-9);
 }
@@ -285,32 +200,18 @@ fn unheld_leaflet_is_flail_and_reports_no_forces() {
     let dir = scratch("flail");
     let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml"))
         .unwrap()
-        .replace(
-            "name = \"P-basal\"\n",
-            "name = \"P-basal\"\nstate = \"ruptured\"\n",
-        );
+        .replace("name = \"P-basal\"\n", "name = \"P-basal\"\nstate = \"ruptured\"\n");
     let path = dir.join("flail.toml");
     std::fs::write(&path, &text).unwrap();
     let c = case::load(&path).unwrap();
     let o = simulate::static_solve(&c, Mode::Mechanical);
-    assert_eq!(
-        o.report.status,
-        Status::Flail {
-            node: "PL:8".into()
-        }
-    );
+    assert_eq!(o.report.status, Status::Flail { node: "PL:8".into() });
     assert!(o.frames.is_empty() && o.summary.is_none());
     let out = dir.join("flail.json");
-    let r = run(&[
-        "simulate",
-        path.to_str().unwrap(),
-        "--json",
-        out.to_str().unwrap(),
-    ]);
+    let r = run(&["simulate", path.to_str().unwrap(), "--json", out.to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&r.stderr).contains("flail"));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["status"], "flail");
     assert_eq!(v["node"], "PL:8");
     assert!(v["frames"].as_array().unwrap().is_empty());
@@ -326,35 +227,17 @@ fn warm_resolve_matches_cold_solve() {
     let dp = c.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
     let mut ws = Workspace::new(&net);
     let mut x = net.ref_pos.clone();
-    assert!(
-        mechanical::solve_from_rest(&net, &mut x, dp, &mut ws)
-            .status
-            .is_converged()
-    );
-    let seg = net
-        .chordae
-        .iter()
-        .find(|ch| ch.name == "N-P7")
-        .unwrap()
-        .segments
-        .start;
+    assert!(mechanical::solve_from_rest(&net, &mut x, dp, &mut ws).status.is_converged());
+    let seg = net.chordae.iter().find(|ch| ch.name == "N-P7").unwrap().segments.start;
     let l = net.segments[seg].rest - 0.5;
     let suture = chordplan::tissue::Suture::default();
     net.set_neochord_length(seg, l, suture.stiffness(l));
     let rep = mechanical::resolve_warm(&net, &mut x, dp, &mut ws);
     assert!(rep.status.is_converged() && rep.method == "warm", "{rep:?}");
     let mut y = net.ref_pos.clone();
-    assert!(
-        mechanical::solve_from_rest(&net, &mut y, dp, &mut ws)
-            .status
-            .is_converged()
-    );
+    assert!(mechanical::solve_from_rest(&net, &mut y, dp, &mut ws).status.is_converged());
     for (a, b) in x.iter().zip(&y) {
         assert!((a - b).norm() < 1e-8);
     }
-    assert!(
-        rep.iterations <= 6,
-        "warm start took {} iterations",
-        rep.iterations
-    );
+    assert!(rep.iterations <= 6, "warm start took {} iterations", rep.iterations);
 }

@@ -31,14 +31,7 @@ impl fmt::Display for CaseError {
                 writeln!(f)?;
             }
             match i.line {
-                Some(l) => write!(
-                    f,
-                    "{}:{}: {}: {}",
-                    self.file.display(),
-                    l,
-                    i.path,
-                    i.message
-                )?,
+                Some(l) => write!(f, "{}:{}: {}: {}", self.file.display(), l, i.path, i.message)?,
                 None => write!(f, "{}: {}: {}", self.file.display(), i.path, i.message)?,
             }
         }
@@ -54,13 +47,6 @@ impl CaseError {
         line: Option<usize>,
         message: impl Into<String>,
     ) -> Self {
-        Self {
-            file: file.into(),
-            issues: vec![Issue {
-                path: path.into(),
-                line,
-                message: message.into(),
-            }],
-        }
+        Self { file: file.into(), issues: vec![Issue { path: path.into(), line, message: message.into() }] }
     }
 }

@@ -49,9 +49,7 @@ pub enum FramesProblem {
     #[error("empty file: expected the header `t_s,point,x_mm,y_mm`")]
     MissingHeader,
     /// The first line is not the expected header.
-    #[error(
-        "bad header `{found}`: expected exactly the columns `t_s,point,x_mm,y_mm` in that order"
-    )]
+    #[error("bad header `{found}`: expected exactly the columns `t_s,point,x_mm,y_mm` in that order")]
     BadHeader {
         /// The header line as found (trimmed).
         found: String,
@@ -201,10 +199,7 @@ impl FramesError {
 /// Reads and validates a frames file. `period_s` (s), when given, bounds
 /// the frame times to [0, period).
 pub fn read_frames(path: &Path, period_s: Option<Real>) -> Result<Frames, FramesError> {
-    let text = std::fs::read_to_string(path).map_err(|error| FramesError::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
+    let text = std::fs::read_to_string(path).map_err(|error| FramesError::Io { path: path.to_path_buf(), error })?;
     parse_frames(&text, path, period_s)
 }
 
@@ -217,48 +212,26 @@ struct OpenFrame {
 impl OpenFrame {
     /// Names of the points the frame still lacks.
     fn missing(&self, points: &[String]) -> Vec<String> {
-        self.xy
-            .iter()
-            .zip(points)
-            .filter(|(p, _)| p.is_none())
-            .map(|(_, n)| n.clone())
-            .collect()
+        self.xy.iter().zip(points).filter(|(p, _)| p.is_none()).map(|(_, n)| n.clone()).collect()
     }
 }
 
 /// Parses a number field, naming its column on failure.
 fn number(text: &str, column: &'static str) -> Result<Real, FramesProblem> {
-    let v: Real = text.parse().map_err(|_| FramesProblem::NotANumber {
-        column,
-        text: text.to_string(),
-    })?;
+    let v: Real = text.parse().map_err(|_| FramesProblem::NotANumber { column, text: text.to_string() })?;
     if !v.is_finite() {
-        return Err(FramesProblem::NonFinite {
-            column,
-            text: text.to_string(),
-        });
+        return Err(FramesProblem::NonFinite { column, text: text.to_string() });
     }
     Ok(v)
 }
 
 /// Parses and validates the text of a frames file; `path` is only used in
 /// the errors. See [`read_frames`].
-pub fn parse_frames(
-    text: &str,
-    path: &Path,
-    period_s: Option<Real>,
-) -> Result<Frames, FramesError> {
-    let err = |line: usize, problem: FramesProblem| FramesError::Line {
-        path: path.to_path_buf(),
-        line,
-        problem,
-    };
+pub fn parse_frames(text: &str, path: &Path, period_s: Option<Real>) -> Result<Frames, FramesError> {
+    let err = |line: usize, problem: FramesProblem| FramesError::Line { path: path.to_path_buf(), line, problem };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let mut lines =
+        text.lines().enumerate().map(|(i, l)| (i + 1, l.trim())).filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
     let last_line = text.lines().count().max(1);
 
     let Some((hline, header)) = lines.next() else {
@@ -266,21 +239,12 @@ pub fn parse_frames(
     };
     let cols: Vec<&str> = header.split(',').map(str::trim).collect();
     if cols != FRAMES_HEADER {
-        return Err(err(
-            hline,
-            FramesProblem::BadHeader {
-                found: header.to_string(),
-            },
-        ));
+        return Err(err(hline, FramesProblem::BadHeader { found: header.to_string() }));
     }
 
     let mut points: Vec<String> = Vec::new();
     let mut index: HashMap<String, usize> = HashMap::new();
-    let mut frames = Frames {
-        times_s: Vec::new(),
-        points: Vec::new(),
-        xy_mm: Vec::new(),
-    };
+    let mut frames = Frames { times_s: Vec::new(), points: Vec::new(), xy_mm: Vec::new() };
     // The first frame is built in `first` (its point set grows); later
     // frames in `open` against the fixed set.
     let mut first: Option<(Real, Vec<Vec2>)> = None;
@@ -289,12 +253,7 @@ pub fn parse_frames(
     for (ln, line) in lines {
         let fields: Vec<&str> = line.split(',').map(str::trim).collect();
         if fields.len() != 4 {
-            return Err(err(
-                ln,
-                FramesProblem::ColumnCount {
-                    found: fields.len(),
-                },
-            ));
+            return Err(err(ln, FramesProblem::ColumnCount { found: fields.len() }));
         }
         let t = number(fields[0], "t_s").map_err(|p| err(ln, p))?;
         let name = fields[1];
@@ -315,13 +274,7 @@ pub fn parse_frames(
         if let Some(p) = period_s
             && t >= p
         {
-            return Err(err(
-                ln,
-                FramesProblem::BeyondPeriod {
-                    t_s: t,
-                    period_s: p,
-                },
-            ));
+            return Err(err(ln, FramesProblem::BeyondPeriod { t_s: t, period_s: p }));
         }
 
         // The time of the frame being read, if any.
@@ -332,13 +285,7 @@ pub fn parse_frames(
         };
         if let Some(tc) = current {
             if t < tc {
-                return Err(err(
-                    ln,
-                    FramesProblem::OutOfOrder {
-                        t_s: t,
-                        previous_s: tc,
-                    },
-                ));
+                return Err(err(ln, FramesProblem::OutOfOrder { t_s: t, previous_s: tc }));
             }
             if t > tc {
                 // A new frame starts: close the current one.
@@ -347,11 +294,7 @@ pub fn parse_frames(
                     if !missing.is_empty() {
                         return Err(err(
                             ln,
-                            FramesProblem::MissingPoints {
-                                points: missing,
-                                t_s: o.t_s,
-                                at_end: false,
-                            },
+                            FramesProblem::MissingPoints { points: missing, t_s: o.t_s, at_end: false },
                         ));
                     }
                     frames.times_s.push(o.t_s);
@@ -362,10 +305,7 @@ pub fn parse_frames(
                     frames.times_s.push(*t0);
                     frames.xy_mm.push(xy0.clone());
                 }
-                open = Some(OpenFrame {
-                    t_s: t,
-                    xy: vec![None; points.len()],
-                });
+                open = Some(OpenFrame { t_s: t, xy: vec![None; points.len()] });
             }
         }
 
@@ -377,13 +317,7 @@ pub fn parse_frames(
             }
             (Some((t0, xy0)), None) => {
                 if index.contains_key(name) {
-                    return Err(err(
-                        ln,
-                        FramesProblem::DuplicatePoint {
-                            point: name.to_string(),
-                            t_s: *t0,
-                        },
-                    ));
+                    return Err(err(ln, FramesProblem::DuplicatePoint { point: name.to_string(), t_s: *t0 }));
                 }
                 index.insert(name.to_string(), points.len());
                 points.push(name.to_string());
@@ -393,21 +327,11 @@ pub fn parse_frames(
                 let Some(&k) = index.get(name) else {
                     return Err(err(
                         ln,
-                        FramesProblem::UnknownPoint {
-                            point: name.to_string(),
-                            t_s: o.t_s,
-                            first_s: *t0,
-                        },
+                        FramesProblem::UnknownPoint { point: name.to_string(), t_s: o.t_s, first_s: *t0 },
                     ));
                 };
                 if o.xy[k].is_some() {
-                    return Err(err(
-                        ln,
-                        FramesProblem::DuplicatePoint {
-                            point: name.to_string(),
-                            t_s: o.t_s,
-                        },
-                    ));
+                    return Err(err(ln, FramesProblem::DuplicatePoint { point: name.to_string(), t_s: o.t_s }));
                 }
                 o.xy[k] = Some(xy);
             }
@@ -424,14 +348,7 @@ pub fn parse_frames(
         (Some(_), Some(o)) => {
             let missing = o.missing(&points);
             if !missing.is_empty() {
-                return Err(err(
-                    last_line,
-                    FramesProblem::MissingPoints {
-                        points: missing,
-                        t_s: o.t_s,
-                        at_end: true,
-                    },
-                ));
+                return Err(err(last_line, FramesProblem::MissingPoints { points: missing, t_s: o.t_s, at_end: true }));
             }
             frames.times_s.push(o.t_s);
             frames.xy_mm.push(o.xy.into_iter().flatten().collect());
@@ -478,12 +395,7 @@ impl fmt::Display for Frames {
             (Some(a), Some(b)) => (*a, *b),
             _ => (0.0, 0.0),
         };
-        write!(
-            f,
-            "{} frames of {} points, t = {a}…{b} s",
-            self.times_s.len(),
-            self.points.len()
-        )
+        write!(f, "{} frames of {} points, t = {a}…{b} s", self.times_s.len(), self.points.len())
     }
 }
 
@@ -500,10 +412,7 @@ mod tests {
         let e = parse(text, period).expect_err("should fail");
         let msg = e.to_string();
         assert_eq!(e.line(), Some(line), "{msg}");
-        assert!(
-            msg.starts_with(&format!("frames/case.csv:{line}: ")),
-            "{msg}"
-        );
+        assert!(msg.starts_with(&format!("frames/case.csv:{line}: ")), "{msg}");
         assert!(msg.contains(needle), "`{needle}` not in: {msg}");
         e.problem().unwrap().clone()
     }
@@ -555,11 +464,7 @@ t_s, point, x_mm, y_mm
 
     #[test]
     fn single_frame_and_crlf() {
-        let f = parse(
-            "t_s,point,x_mm,y_mm\r\n0.1,PMA,1,2\r\n0.1,AL:0,3,4\r\n",
-            None,
-        )
-        .unwrap();
+        let f = parse("t_s,point,x_mm,y_mm\r\n0.1,PMA,1,2\r\n0.1,AL:0,3,4\r\n", None).unwrap();
         assert_eq!(f.times_s, [0.1]);
         assert_eq!(f.points, ["PMA", "AL:0"]);
     }
@@ -580,53 +485,23 @@ t_s, point, x_mm, y_mm
         let p = fails_at(&format!("{h}0,A,1\n"), None, 2, "found 3");
         assert_eq!(p, FramesProblem::ColumnCount { found: 3 });
         fails_at(&format!("{h}0,A,1,2,3\n"), None, 2, "expected 4 columns");
-        fails_at(
-            &format!("{h}0,A,1,2\nabc,A,1,2\n"),
-            None,
-            3,
-            "column `t_s`: `abc`",
-        );
+        fails_at(&format!("{h}0,A,1,2\nabc,A,1,2\n"), None, 3, "column `t_s`: `abc`");
         fails_at(&format!("{h}0,A,1,2\n0,B,1,y\n"), None, 3, "column `y_mm`");
-        fails_at(
-            &format!("{h}0,A,,2\n"),
-            None,
-            2,
-            "column `x_mm`: `` is not a number",
-        );
-        fails_at(
-            &format!("{h}0,A,NaN,2\n"),
-            None,
-            2,
-            "`x_mm`: `NaN` is not a finite",
-        );
-        fails_at(
-            &format!("{h}0,A,1,inf\n"),
-            None,
-            2,
-            "`y_mm`: `inf` is not a finite",
-        );
+        fails_at(&format!("{h}0,A,,2\n"), None, 2, "column `x_mm`: `` is not a number");
+        fails_at(&format!("{h}0,A,NaN,2\n"), None, 2, "`x_mm`: `NaN` is not a finite");
+        fails_at(&format!("{h}0,A,1,inf\n"), None, 2, "`y_mm`: `inf` is not a finite");
         fails_at(&format!("{h}0,,1,2\n"), None, 2, "`point` is empty");
     }
 
     #[test]
     fn range_errors() {
         let h = "t_s,point,x_mm,y_mm\n";
-        fails_at(
-            &format!("{h}0,A,1,2\n0,B,-200.5,2\n"),
-            None,
-            3,
-            "-200.5 mm is outside",
-        );
+        fails_at(&format!("{h}0,A,1,2\n0,B,-200.5,2\n"), None, 3, "-200.5 mm is outside");
         fails_at(&format!("{h}0,A,1,250\n"), None, 2, "`y_mm`: 250 mm");
         // Exactly 200 mm is allowed.
         assert!(parse(&format!("{h}0,A,200,-200\n"), None).is_ok());
         fails_at(&format!("{h}-0.07,A,1,2\n"), None, 2, "negative");
-        fails_at(
-            &format!("{h}0,A,1,2\n0.91,A,1,2\n"),
-            Some(0.91),
-            3,
-            "not below the period 0.91",
-        );
+        fails_at(&format!("{h}0,A,1,2\n0.91,A,1,2\n"), Some(0.91), 3, "not below the period 0.91");
         // Without a period any t >= 0 is fine.
         assert!(parse(&format!("{h}0,A,1,2\n0.91,A,1,2\n"), None).is_ok());
     }
@@ -636,31 +511,15 @@ t_s, point, x_mm, y_mm
         let h = "t_s,point,x_mm,y_mm\n";
         let text = format!("{h}0,A,1,2\n0.14,A,1,2\n0.07,A,1,2\n");
         let p = fails_at(&text, None, 4, "out of order");
-        assert_eq!(
-            p,
-            FramesProblem::OutOfOrder {
-                t_s: 0.07,
-                previous_s: 0.14
-            }
-        );
+        assert_eq!(p, FramesProblem::OutOfOrder { t_s: 0.07, previous_s: 0.14 });
         // Going back to the first frame's time.
-        fails_at(
-            &format!("{h}0.07,A,1,2\n0.0,A,1,2\n"),
-            None,
-            3,
-            "t = 0.07 s",
-        );
+        fails_at(&format!("{h}0.07,A,1,2\n0.0,A,1,2\n"), None, 3, "t = 0.07 s");
     }
 
     #[test]
     fn duplicate_point_errors() {
         let h = "t_s,point,x_mm,y_mm\n";
-        fails_at(
-            &format!("{h}0,A,1,2\n0,A,1,2\n"),
-            None,
-            3,
-            "`A` appears twice in the frame at t = 0 s",
-        );
+        fails_at(&format!("{h}0,A,1,2\n0,A,1,2\n"), None, 3, "`A` appears twice in the frame at t = 0 s");
         fails_at(
             &format!("{h}0,A,1,2\n0,B,1,2\n0.07,B,1,2\n0.07,B,1,2\n"),
             None,
@@ -675,34 +534,18 @@ t_s, point, x_mm, y_mm
         // Reported at the first row of the next frame.
         let text = format!("{h}0,A,1,2\n0,B,1,2\n0,C,1,2\n0.07,A,1,2\n0.14,A,1,2\n");
         let p = fails_at(&text, None, 6, "frame at t = 0.07 s lacks points `B`, `C`");
-        assert!(matches!(
-            p,
-            FramesProblem::MissingPoints { at_end: false, .. }
-        ));
+        assert!(matches!(p, FramesProblem::MissingPoints { at_end: false, .. }));
         // Reported at the end of the file (its last line, comments included).
         let text = format!("{h}0,A,1,2\n0,B,1,2\n0.07,B,1,2\n# end\n");
-        let p = fails_at(
-            &text,
-            None,
-            5,
-            "at end of file: the frame at t = 0.07 s lacks point `A`",
-        );
-        assert!(matches!(
-            p,
-            FramesProblem::MissingPoints { at_end: true, .. }
-        ));
+        let p = fails_at(&text, None, 5, "at end of file: the frame at t = 0.07 s lacks point `A`");
+        assert!(matches!(p, FramesProblem::MissingPoints { at_end: true, .. }));
     }
 
     #[test]
     fn unknown_point_error() {
         let h = "t_s,point,x_mm,y_mm\n";
         let text = format!("{h}0,A,1,2\n0.07,A,1,2\n0.07,PMP,1,2\n");
-        fails_at(
-            &text,
-            None,
-            4,
-            "point `PMP` in the frame at t = 0.07 s is not in the first frame",
-        );
+        fails_at(&text, None, 4, "point `PMP` in the frame at t = 0.07 s is not in the first frame");
     }
 
     #[test]
@@ -730,9 +573,6 @@ t_s, point, x_mm, y_mm
         assert!((h.eval(0.5) - Vec2::new(1.0, 2.0)).norm() < 1e-12);
         assert!(f.track("nope", p).is_none());
         // A period shorter than the frames is a typed error, not a panic.
-        assert!(matches!(
-            f.track("E", 0.5),
-            Some(Err(TrackError::TimeOutOfRange { .. }))
-        ));
+        assert!(matches!(f.track("E", 0.5), Some(Err(TrackError::TimeOutOfRange { .. }))));
     }
 }

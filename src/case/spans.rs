@@ -70,20 +70,13 @@ impl<'a> SpanIndex<'a> {
     /// Parses `text` for spans (a document that does not parse gives an
     /// index that knows no lines).
     pub fn new(text: &'a str) -> Self {
-        Self {
-            text,
-            root: DeTable::parse(text).ok(),
-        }
+        Self { text, root: DeTable::parse(text).ok() }
     }
 
     /// 1-based line of a byte offset.
     pub fn line_of_offset(&self, off: usize) -> usize {
         let off = off.min(self.text.len());
-        self.text.as_bytes()[..off]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count()
-            + 1
+        self.text.as_bytes()[..off].iter().filter(|&&b| b == b'\n').count() + 1
     }
 
     /// The line of the deepest existing prefix of `path`: the key's line for
@@ -104,8 +97,7 @@ impl<'a> SpanIndex<'a> {
                         },
                         _ => break,
                     };
-                    let Some((key, v)) = t.iter().find(|(key, _)| key.get_ref().as_ref() == k)
-                    else {
+                    let Some((key, v)) = t.iter().find(|(key, _)| key.get_ref().as_ref() == k) else {
                         break;
                     };
                     best = Some(key.span());
@@ -149,11 +141,9 @@ impl<'a> SpanIndex<'a> {
                         // Arrays of tables: the element whose table holds the key.
                         let hit = hit.or_else(|| {
                             a.iter().enumerate().find(|(_, el)| match el.get_ref() {
-                                DeValue::Table(t) => t.iter().any(|(k, v)| {
-                                    contains(k.span())
-                                        || contains(v.span())
-                                        || table_contains(v, pos)
-                                }),
+                                DeValue::Table(t) => t
+                                    .iter()
+                                    .any(|(k, v)| contains(k.span()) || contains(v.span()) || table_contains(v, pos)),
                                 _ => false,
                             })
                         });
@@ -169,9 +159,7 @@ impl<'a> SpanIndex<'a> {
                     _ => return path,
                 }
             }
-            let hit = cur
-                .iter()
-                .find(|(k, v)| contains(k.span()) || contains(v.span()) || table_contains(v, pos));
+            let hit = cur.iter().find(|(k, v)| contains(k.span()) || contains(v.span()) || table_contains(v, pos));
             match hit {
                 Some((k, v)) => {
                     path = path.key(k.get_ref());
@@ -191,12 +179,8 @@ impl<'a> SpanIndex<'a> {
 fn table_contains(v: &Spanned<DeValue>, pos: usize) -> bool {
     let contains = |r: Range<usize>| r.start <= pos && pos < r.end.max(r.start + 1);
     match v.get_ref() {
-        DeValue::Table(t) => t
-            .iter()
-            .any(|(k, v)| contains(k.span()) || contains(v.span()) || table_contains(v, pos)),
-        DeValue::Array(a) => a
-            .iter()
-            .any(|el| contains(el.span()) || table_contains(el, pos)),
+        DeValue::Table(t) => t.iter().any(|(k, v)| contains(k.span()) || contains(v.span()) || table_contains(v, pos)),
+        DeValue::Array(a) => a.iter().any(|el| contains(el.span()) || table_contains(el, pos)),
         _ => false,
     }
 }

@@ -25,66 +25,28 @@ pub(crate) struct Ctx<'a> {
 
 impl<'a> Ctx<'a> {
     pub(crate) fn new(spans: &'a SpanIndex<'a>) -> Self {
-        Self {
-            spans,
-            issues: Vec::new(),
-        }
+        Self { spans, issues: Vec::new() }
     }
 
     pub(crate) fn err(&mut self, path: &FieldPath, msg: impl Into<String>) {
-        self.issues.push(Issue {
-            path: path.to_string(),
-            line: self.spans.line_of(path),
-            message: msg.into(),
-        });
+        self.issues.push(Issue { path: path.to_string(), line: self.spans.line_of(path), message: msg.into() });
     }
 
     /// Checks that `v` is finite and within [lo, hi] (or (lo, hi] when
     /// `open_lo`), in `unit`.
-    fn range(
-        &mut self,
-        path: &FieldPath,
-        v: Real,
-        lo: Real,
-        hi: Real,
-        open_lo: bool,
-        unit: &str,
-    ) -> bool {
+    fn range(&mut self, path: &FieldPath, v: Real, lo: Real, hi: Real, open_lo: bool, unit: &str) -> bool {
         let ok = v.is_finite() && (if open_lo { v > lo } else { v >= lo }) && v <= hi;
         if !ok {
             let l = if open_lo { "(" } else { "[" };
-            let what = if v.is_finite() {
-                format!("{v}")
-            } else {
-                "a non-finite number".to_string()
-            };
-            self.err(
-                path,
-                format!("{what} is out of range: expected {l}{lo}, {hi}] {unit}")
-                    .trim_end()
-                    .to_string(),
-            );
+            let what = if v.is_finite() { format!("{v}") } else { "a non-finite number".to_string() };
+            self.err(path, format!("{what} is out of range: expected {l}{lo}, {hi}] {unit}").trim_end().to_string());
         }
         ok
     }
 
     fn point(&mut self, path: &FieldPath, p: &RawPoint) -> Option<Vec2> {
-        let ok0 = self.range(
-            &path.idx(0),
-            p[0],
-            -COORD_LIMIT_MM,
-            COORD_LIMIT_MM,
-            false,
-            "mm",
-        );
-        let ok1 = self.range(
-            &path.idx(1),
-            p[1],
-            -COORD_LIMIT_MM,
-            COORD_LIMIT_MM,
-            false,
-            "mm",
-        );
+        let ok0 = self.range(&path.idx(0), p[0], -COORD_LIMIT_MM, COORD_LIMIT_MM, false, "mm");
+        let ok1 = self.range(&path.idx(1), p[1], -COORD_LIMIT_MM, COORD_LIMIT_MM, false, "mm");
         (ok0 && ok1).then(|| Vec2::new(p[0], p[1]))
     }
 }
@@ -95,14 +57,8 @@ fn valid_name(s: &str) -> bool {
 
 /// Reads, parses and validates a case file.
 pub fn load(path: &Path) -> Result<Case, CaseError> {
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        CaseError::single(
-            path,
-            "(file)",
-            None,
-            format!("cannot read the case file: {e}"),
-        )
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CaseError::single(path, "(file)", None, format!("cannot read the case file: {e}")))?;
     parse(&text, path)
 }
 
@@ -116,13 +72,8 @@ pub fn parse(text: &str, path: &Path) -> Result<Case, CaseError> {
             let (line, fpath) = match e.span() {
                 // A missing top-level field is reported at the start of the
                 // document: it belongs to the file, not to its first key.
-                Some(s) if s.start == 0 && e.message().starts_with("missing field") => {
-                    (None, "(file)".to_string())
-                }
-                Some(s) => (
-                    Some(spans.line_of_offset(s.start)),
-                    spans.path_at(&s).to_string(),
-                ),
+                Some(s) if s.start == 0 && e.message().starts_with("missing field") => (None, "(file)".to_string()),
+                Some(s) => (Some(spans.line_of_offset(s.start)), spans.path_at(&s).to_string()),
                 None => (None, "(file)".to_string()),
             };
             let msg = e.message().trim().replace('\n', " ");
@@ -139,19 +90,13 @@ pub fn parse(text: &str, path: &Path) -> Result<Case, CaseError> {
     if ctx.issues.is_empty() {
         ctx.err(&FieldPath::root(), "invalid case");
     }
-    Err(CaseError {
-        file: path.to_path_buf(),
-        issues: ctx.issues,
-    })
+    Err(CaseError { file: path.to_path_buf(), issues: ctx.issues })
 }
 
 fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
     let root = FieldPath::root();
     if raw.format != 1 {
-        ctx.err(
-            &root.key("format"),
-            format!("format {} is not supported: expected 1", raw.format),
-        );
+        ctx.err(&root.key("format"), format!("format {} is not supported: expected 1", raw.format));
     }
     if raw.name.trim().is_empty() {
         ctx.err(&root.key("name"), "the case name is empty");
@@ -170,10 +115,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
     let lp = root.key("leaflet");
     for k in raw.leaflet.keys() {
         if k != "AL" && k != "PL" {
-            ctx.err(
-                &lp.key(k),
-                format!("unknown leaflet `{k}`: expected AL and PL"),
-            );
+            ctx.err(&lp.key(k), format!("unknown leaflet `{k}`: expected AL and PL"));
         }
     }
     let mut leaflets = Vec::new();
@@ -181,13 +123,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
         let p = lp.key(side.as_str());
         match raw.leaflet.get(side.as_str()) {
             None => {
-                ctx.err(
-                    &p,
-                    format!(
-                        "missing leaflet `{}`: both AL and PL are required",
-                        side.as_str()
-                    ),
-                );
+                ctx.err(&p, format!("missing leaflet `{}`: both AL and PL are required", side.as_str()));
             }
             Some(l) => {
                 if let Some(leaf) = build_leaflet(side, l, &p, ctx) {
@@ -206,16 +142,10 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
     for (name, xy) in &raw.papillary {
         let p = pp.key(name);
         if !valid_name(name) {
-            ctx.err(
-                &p,
-                format!("`{name}` is not a valid point name (no `:`, `/` or spaces)"),
-            );
+            ctx.err(&p, format!("`{name}` is not a valid point name (no `:`, `/` or spaces)"));
         }
         if let Some(pos) = ctx.point(&p, xy) {
-            papillary.push(Papillary {
-                name: name.clone(),
-                pos,
-            });
+            papillary.push(Papillary { name: name.clone(), pos });
         }
     }
 
@@ -232,11 +162,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
         leaflets,
         papillary,
         chordae: Vec::new(),
-        pressure: Pressure {
-            peak_mmhg: 110.0,
-            samples: Vec::new(),
-            model: None,
-        },
+        pressure: Pressure { peak_mmhg: 110.0, samples: Vec::new(), model: None },
         motion: Motion::default(),
         plan: None,
         expected: None,
@@ -247,10 +173,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
     for (i, c) in raw.chorda.iter().enumerate() {
         let p = root.key("chorda").idx(i);
         if !names.insert(c.name.clone()) {
-            ctx.err(
-                &p.key("name"),
-                format!("chorda name `{}` is used twice", c.name),
-            );
+            ctx.err(&p.key("name"), format!("chorda name `{}` is used twice", c.name));
         }
         if let Some(ch) = build_chorda(&case, c, &p, ctx) {
             case.chordae.push(ch);
@@ -272,19 +195,8 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
             let mut last = -1.0;
             for (k, [t, dp]) in s.iter().enumerate() {
                 let ep = sp.idx(k);
-                if ctx.range(
-                    &ep.idx(0),
-                    *t,
-                    0.0,
-                    case.slice.period_s,
-                    false,
-                    "s (0 to slice.period_s)",
-                ) && *t <= last
-                {
-                    ctx.err(
-                        &ep.idx(0),
-                        format!("sample times must increase strictly: {t} after {last}"),
-                    );
+                if ctx.range(&ep.idx(0), *t, 0.0, case.slice.period_s, false, "s (0 to slice.period_s)") && *t <= last {
+                    ctx.err(&ep.idx(0), format!("sample times must increase strictly: {t} after {last}"));
                 }
                 ctx.range(&ep.idx(1), *dp, -400.0, 400.0, false, "mmHg");
                 last = *t;
@@ -292,10 +204,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
             }
         }
         if rp.model.is_some() && rp.samples.is_some() {
-            ctx.err(
-                &pr.key("model"),
-                "give either pressure.samples or pressure.model, not both",
-            );
+            ctx.err(&pr.key("model"), "give either pressure.samples or pressure.model, not both");
         }
         case.pressure.model = rp.model;
     }
@@ -307,27 +216,24 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
             let base = file.parent().unwrap_or(Path::new("."));
             let full: PathBuf = base.join(f);
             if !full.is_file() {
-                ctx.err(
-                    &mp.key("frames_csv"),
-                    format!("frames file `{}` does not exist", full.display()),
-                );
+                ctx.err(&mp.key("frames_csv"), format!("frames file `{}` does not exist", full.display()));
             }
             case.motion.frames_csv = Some(full);
         }
         for (name, tr) in &m.track {
             let tp = mp.key("track").key(name);
             if resolve_global_point(&case, name).is_none() {
-                ctx.err(&tp, format!("track for `{name}`: no such point (a papillary tip or a leaflet node AL:k / PL:k)"));
+                ctx.err(
+                    &tp,
+                    format!("track for `{name}`: no such point (a papillary tip or a leaflet node AL:k / PL:k)"),
+                );
                 continue;
             }
             if tr.t_s.is_empty() {
                 ctx.err(&tp.key("t_s"), "a track needs at least one sample");
             }
             if tr.t_s.len() != tr.xy_mm.len() {
-                ctx.err(
-                    &tp.key("xy_mm"),
-                    format!("{} positions for {} times", tr.xy_mm.len(), tr.t_s.len()),
-                );
+                ctx.err(&tp.key("xy_mm"), format!("{} positions for {} times", tr.xy_mm.len(), tr.t_s.len()));
             }
             let mut last = -1.0;
             for (k, t) in tr.t_s.iter().enumerate() {
@@ -341,10 +247,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
                         ),
                     );
                 } else if *t <= last {
-                    ctx.err(
-                        &tp.key("t_s").idx(k),
-                        format!("track times must increase strictly: {t} after {last}"),
-                    );
+                    ctx.err(&tp.key("t_s").idx(k), format!("track times must increase strictly: {t} after {last}"));
                 }
                 last = *t;
             }
@@ -354,11 +257,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
                     xy.push(v);
                 }
             }
-            case.motion.tracks.push(Track {
-                point: name.clone(),
-                t_s: tr.t_s.clone(),
-                xy_mm: xy,
-            });
+            case.motion.tracks.push(Track { point: name.clone(), t_s: tr.t_s.clone(), xy_mm: xy });
         }
     }
 
@@ -373,10 +272,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
         ctx.range(&ep.key("best_peak_n"), e.best_peak_n, 0.0, 1e4, true, "N");
         let rel_tol = e.rel_tol.unwrap_or(0.01);
         ctx.range(&ep.key("rel_tol"), rel_tol, 0.0, 1.0, true, "");
-        case.expected = Some(Expected {
-            best_peak_n: e.best_peak_n,
-            rel_tol,
-        });
+        case.expected = Some(Expected { best_peak_n: e.best_peak_n, rel_tol });
     }
 
     Some(case)
@@ -387,10 +283,7 @@ fn build_leaflet(side: Side, l: &RawLeaflet, p: &FieldPath, ctx: &mut Ctx) -> Op
     let default_links = if side == Side::AL { 10 } else { 8 };
     let links = l.links.unwrap_or(default_links);
     if !(1..=100).contains(&links) {
-        ctx.err(
-            &p.key("links"),
-            format!("{links} is out of range: expected 1 to 100 links"),
-        );
+        ctx.err(&p.key("links"), format!("{links} is out of range: expected 1 to 100 links"));
     }
     let thickness_mm = l.thickness_mm.unwrap_or(1.0);
     ctx.range(&p.key("thickness_mm"), thickness_mm, 0.0, 10.0, true, "mm");
@@ -398,13 +291,7 @@ fn build_leaflet(side: Side, l: &RawLeaflet, p: &FieldPath, ctx: &mut Ctx) -> Op
     ctx.range(&p.key("modulus_mpa"), modulus_mpa, 0.0, 1e5, true, "MPa");
     let pp = p.key("points_mm");
     if l.points_mm.len() < 2 {
-        ctx.err(
-            &pp,
-            format!(
-                "{} point(s): at least 2 are required (hinge to free edge)",
-                l.points_mm.len()
-            ),
-        );
+        ctx.err(&pp, format!("{} point(s): at least 2 are required (hinge to free edge)", l.points_mm.len()));
     }
     let mut pts: Vec<Vec2> = Vec::new();
     for (k, xy) in l.points_mm.iter().enumerate() {
@@ -428,14 +315,7 @@ fn build_leaflet(side: Side, l: &RawLeaflet, p: &FieldPath, ctx: &mut Ctx) -> Op
         ctx.err(&pp, "the points do not give a chain of non-zero links");
         return None;
     }
-    Some(Leaflet {
-        side,
-        points_mm: pts,
-        links,
-        thickness_mm,
-        modulus_mpa,
-        nodes,
-    })
+    Some(Leaflet { side, points_mm: pts, links, thickness_mm, modulus_mpa, nodes })
 }
 
 /// Resolves a global point name: `AL:k`, `PL:k` or a papillary tip.
@@ -449,13 +329,7 @@ pub(crate) fn resolve_global_point(case: &Case, name: &str) -> Option<PointRef> 
 fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Option<Chorda> {
     let n0 = ctx.issues.len();
     if !valid_name(&c.name) {
-        ctx.err(
-            &p.key("name"),
-            format!(
-                "`{}` is not a valid chorda name (non-empty, no `:`, `/` or spaces)",
-                c.name
-            ),
-        );
+        ctx.err(&p.key("name"), format!("`{}` is not a valid chorda name (non-empty, no `:`, `/` or spaces)", c.name));
     }
     let neo = c.kind == ChordaKind::Neochord;
 
@@ -465,15 +339,9 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         for (name, xy) in map {
             let ip = p.key("inner_mm").key(name);
             if !valid_name(name) {
-                ctx.err(
-                    &ip,
-                    format!("`{name}` is not a valid inner node name (no `:`, `/` or spaces)"),
-                );
+                ctx.err(&ip, format!("`{name}` is not a valid inner node name (no `:`, `/` or spaces)"));
             } else if case.papillary_index(name).is_some() {
-                ctx.err(
-                    &ip,
-                    format!("inner node `{name}` has the name of a papillary tip"),
-                );
+                ctx.err(&ip, format!("inner node `{name}` has the name of a papillary tip"));
             }
             if let Some(v) = ctx.point(&ip, xy) {
                 inner.push((name.clone(), v));
@@ -491,12 +359,8 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         let ep = sp.idx(k);
         let mut res = [None, None];
         for (j, name) in [a, b].iter().enumerate() {
-            let r = resolve_global_point(case, name).or_else(|| {
-                inner
-                    .iter()
-                    .position(|(n, _)| n == *name)
-                    .map(PointRef::Inner)
-            });
+            let r = resolve_global_point(case, name)
+                .or_else(|| inner.iter().position(|(n, _)| n == *name).map(PointRef::Inner));
             if r.is_none() {
                 let hint = match parse_leaflet_node(name) {
                     Some((side, _)) => format!(
@@ -504,9 +368,7 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
                         side.as_str(),
                         case.leaflet(side).links
                     ),
-                    None => format!(
-                        "`{name}` is not a papillary tip, a leaflet node or an inner node of this chorda"
-                    ),
+                    None => format!("`{name}` is not a papillary tip, a leaflet node or an inner node of this chorda"),
                 };
                 ctx.err(&ep.idx(j), hint);
             }
@@ -550,10 +412,7 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         }
         let (ra, rb) = (find(&mut parent, ia), find(&mut parent, ib));
         if ra == rb {
-            ctx.err(
-                &sp.idx(k),
-                "this segment closes a cycle: a chorda must be a tree",
-            );
+            ctx.err(&sp.idx(k), "this segment closes a cycle: a chorda must be a tree");
         } else {
             parent[ra] = rb;
         }
@@ -566,15 +425,10 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
     }
     for (i, (name, _)) in inner.iter().enumerate() {
         match degree.get(&i).copied().unwrap_or(0) {
-            0 => ctx.err(
-                &p.key("inner_mm").key(name),
-                format!("inner node `{name}` is not used by any segment"),
-            ),
+            0 => ctx.err(&p.key("inner_mm").key(name), format!("inner node `{name}` is not used by any segment")),
             1 => ctx.err(
                 &p.key("inner_mm").key(name),
-                format!(
-                    "inner node `{name}` has a single segment: a branch point needs at least two"
-                ),
+                format!("inner node `{name}` has a single segment: a branch point needs at least two"),
             ),
             _ => {}
         }
@@ -592,10 +446,7 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         {
             ctx.err(
                 &p.key("inner_mm").key(&inner[*k].0),
-                format!(
-                    "inner node `{}` is in a part of the chorda not connected to any end",
-                    inner[*k].0
-                ),
+                format!("inner node `{}` is in a part of the chorda not connected to any end", inner[*k].0),
             );
         }
     }
@@ -610,10 +461,7 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
             if i < 0 || i as usize >= nseg {
                 ctx.err(
                     &p.key("cut").idx(k),
-                    format!(
-                        "segment index {i} does not exist: expected 0 to {}",
-                        nseg.saturating_sub(1)
-                    ),
+                    format!("segment index {i} does not exist: expected 0 to {}", nseg.saturating_sub(1)),
                 );
             } else if cut[i as usize] {
                 ctx.err(&p.key("cut").idx(k), format!("segment {i} is listed twice"));
@@ -643,14 +491,14 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
             ("inner_mm", c.inner_mm.is_some()),
         ] {
             if set {
-                ctx.err(&p.key(field), format!("`{field}` does not apply to a neochord: its law comes from `suture` and `length_mm`"));
+                ctx.err(
+                    &p.key(field),
+                    format!("`{field}` does not apply to a neochord: its law comes from `suture` and `length_mm`"),
+                );
             }
         }
         if nseg != 1 {
-            ctx.err(
-                &sp,
-                format!("a neochord is one segment (anchor to leaflet node); got {nseg}"),
-            );
+            ctx.err(&sp, format!("a neochord is one segment (anchor to leaflet node); got {nseg}"));
         }
         let s = build_suture(c.suture.as_ref(), &p.key("suture"), ctx, true);
         let lp = p.key("length_mm");
@@ -667,24 +515,15 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         critical_n = s.limit_n;
         suture = Some(s);
     } else {
-        for (field, set) in [
-            ("length_mm", c.length_mm.is_some()),
-            ("suture", c.suture.is_some()),
-        ] {
+        for (field, set) in [("length_mm", c.length_mm.is_some()), ("suture", c.suture.is_some())] {
             if set {
-                ctx.err(
-                    &p.key(field),
-                    format!("`{field}` is only for kind = \"neochord\""),
-                );
+                ctx.err(&p.key(field), format!("`{field}` is only for kind = \"neochord\""));
             }
         }
         let cp = p.key("cross_section_mm2");
         cross_section = match c.cross_section_mm2 {
             None => {
-                ctx.err(
-                    &cp,
-                    "a native chorda needs `cross_section_mm2` (it selects the Table 2 row)",
-                );
+                ctx.err(&cp, "a native chorda needs `cross_section_mm2` (it selects the Table 2 row)");
                 0.0
             }
             Some(s) => {
@@ -696,16 +535,10 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         suture = None;
         let law = c.law.unwrap_or(LawName::Table1);
         if law != LawName::Linear && c.stiffness_n_per_mm.is_some() {
-            ctx.err(
-                &p.key("stiffness_n_per_mm"),
-                "`stiffness_n_per_mm` is only for law = \"linear\"",
-            );
+            ctx.err(&p.key("stiffness_n_per_mm"), "`stiffness_n_per_mm` is only for law = \"linear\"");
         }
         if law != LawName::FiveElement && c.five_element.is_some() {
-            ctx.err(
-                &p.key("five_element"),
-                "`five_element` is only for law = \"five_element\"",
-            );
+            ctx.err(&p.key("five_element"), "`five_element` is only for law = \"five_element\"");
         }
         match law {
             LawName::Table1 => {}
@@ -734,10 +567,7 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
             LawName::FiveElement => {
                 let fp = p.key("five_element");
                 match &c.five_element {
-                    None => ctx.err(
-                        &fp,
-                        "law = \"five_element\" needs `five_element = { ep, e1, e2, eta1, eta2 }`",
-                    ),
+                    None => ctx.err(&fp, "law = \"five_element\" needs `five_element = { ep, e1, e2, eta1, eta2 }`"),
                     Some(f) => {
                         let mut ok = true;
                         for (n, v) in [("ep", f.ep), ("e1", f.e1), ("e2", f.e2)] {
@@ -751,15 +581,8 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
                             ok = false;
                         }
                         if ok {
-                            let fpar = FiveParams {
-                                ep: f.ep,
-                                e1: f.e1,
-                                e2: f.e2,
-                                eta1: f.eta1,
-                                eta2: f.eta2,
-                            };
-                            laws.iter_mut()
-                                .for_each(|l| *l = SegmentLaw::FiveElement(fpar));
+                            let fpar = FiveParams { ep: f.ep, e1: f.e1, e2: f.e2, eta1: f.eta1, eta2: f.eta2 };
+                            laws.iter_mut().for_each(|l| *l = SegmentLaw::FiveElement(fpar));
                         }
                     }
                 }
@@ -768,10 +591,7 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         if let Some(rs) = &c.rest_mm {
             let rp = p.key("rest_mm");
             if rs.len() != nseg {
-                ctx.err(
-                    &rp,
-                    format!("{} rest lengths for {nseg} segments", rs.len()),
-                );
+                ctx.err(&rp, format!("{} rest lengths for {nseg} segments", rs.len()));
             } else {
                 for (k, v) in rs.iter().enumerate() {
                     if ctx.range(&rp.idx(k), *v, 0.0, COORD_LIMIT_MM, true, "mm") {
@@ -783,23 +603,14 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
     }
     for k in 0..nseg {
         if ref_len(k) < 1e-6 {
-            ctx.err(
-                &sp.idx(k),
-                "segment has zero length in the reference geometry",
-            );
+            ctx.err(&sp.idx(k), "segment has zero length in the reference geometry");
         }
     }
     if ctx.issues.len() != n0 {
         return None;
     }
     let segments = (0..nseg)
-        .map(|k| Segment {
-            from: ends[k].0,
-            to: ends[k].1,
-            rest_mm: rest[k],
-            law: laws[k],
-            cut: cut[k],
-        })
+        .map(|k| Segment { from: ends[k].0, to: ends[k].1, rest_mm: rest[k], law: laws[k], cut: cut[k] })
         .collect();
     Some(Chorda {
         name: c.name.clone(),
@@ -848,10 +659,7 @@ fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option
     let mut plan = Plan::default();
     if let Some(n) = rp.max_neochordae {
         if !(0..=8).contains(&n) {
-            ctx.err(
-                &p.key("max_neochordae"),
-                format!("{n} is out of range: expected 0 to 8"),
-            );
+            ctx.err(&p.key("max_neochordae"), format!("{n} is out of range: expected 0 to 8"));
         } else {
             plan.max_neochordae = n as usize;
         }
@@ -871,31 +679,19 @@ fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option
             Some((_, 0)) => {
                 ctx.err(
                     &ap.idx(k),
-                    format!(
-                        "`{a}` is the annulus hinge: a neochord is sewn to a leaflet node 1 or more"
-                    ),
+                    format!("`{a}` is the annulus hinge: a neochord is sewn to a leaflet node 1 or more"),
                 );
             }
             Some((side, _)) => ctx.err(
                 &ap.idx(k),
-                format!(
-                    "`{a}` does not exist: {} has nodes 1 to {}",
-                    side.as_str(),
-                    case.leaflet(side).links
-                ),
+                format!("`{a}` does not exist: {} has nodes 1 to {}", side.as_str(), case.leaflet(side).links),
             ),
-            None => ctx.err(
-                &ap.idx(k),
-                format!("`{a}` is not a leaflet node (AL:k or PL:k)"),
-            ),
+            None => ctx.err(&ap.idx(k), format!("`{a}` is not a leaflet node (AL:k or PL:k)")),
         }
     }
     let anp = p.key("anchor");
     if rp.anchor.is_empty() {
-        ctx.err(
-            &anp,
-            "at least one candidate anchor (papillary tip) is required",
-        );
+        ctx.err(&anp, "at least one candidate anchor (papillary tip) is required");
     }
     for (k, a) in rp.anchor.iter().enumerate() {
         match case.papillary_index(a) {
@@ -913,10 +709,7 @@ fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option
         let ok0 = ctx.range(&lp.idx(0), lo, 0.0, COORD_LIMIT_MM, true, "mm");
         let ok1 = ctx.range(&lp.idx(1), hi, 0.0, COORD_LIMIT_MM, true, "mm");
         if ok0 && ok1 && lo >= hi {
-            ctx.err(
-                &lp,
-                format!("[{lo}, {hi}]: the lower bound must be below the upper"),
-            );
+            ctx.err(&lp, format!("[{lo}, {hi}]: the lower bound must be below the upper"));
         }
         plan.length_mm = (lo, hi);
     }
@@ -932,15 +725,9 @@ fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option
             match parsed {
                 Some((ci, si)) if si < case.chordae[ci].segments.len() => {
                     if case.chordae[ci].kind == ChordaKind::Neochord {
-                        ctx.err(
-                            &ep,
-                            format!("`{s}` is a neochord: only native segments can be cut"),
-                        );
+                        ctx.err(&ep, format!("`{s}` is a neochord: only native segments can be cut"));
                     }
-                    let r = SegmentRef {
-                        chorda: ci,
-                        segment: si,
-                    };
+                    let r = SegmentRef { chorda: ci, segment: si };
                     if plan.may_cut.contains(&r) {
                         ctx.err(&ep, format!("`{s}` is listed twice"));
                     }
@@ -954,10 +741,7 @@ fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option
                         case.chordae[ci].segments.len() - 1
                     ),
                 ),
-                None => ctx.err(
-                    &ep,
-                    format!("`{s}` is not CHORDA/segment-index of a chorda in this case"),
-                ),
+                None => ctx.err(&ep, format!("`{s}` is not CHORDA/segment-index of a chorda in this case")),
             }
         }
     }
@@ -993,10 +777,7 @@ fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option
     }
     if let Some(t) = rp.top {
         if !(1..=10000).contains(&t) {
-            ctx.err(
-                &p.key("top"),
-                format!("{t} is out of range: expected 1 to 10000"),
-            );
+            ctx.err(&p.key("top"), format!("{t} is out of range: expected 1 to 10000"));
         } else {
             plan.top = t as usize;
         }

@@ -60,15 +60,9 @@ impl Waveform {
             return Err(WaveformError::ModelNotAvailable);
         }
         if case.pressure.samples.len() >= 2 {
-            return Ok(Waveform::Samples {
-                samples: case.pressure.samples.clone(),
-                period_s: case.slice.period_s,
-            });
+            return Ok(Waveform::Samples { samples: case.pressure.samples.clone(), period_s: case.slice.period_s });
         }
-        Ok(Waveform::Builtin {
-            peak_mmhg: case.pressure.peak_mmhg,
-            period_s: case.slice.period_s,
-        })
+        Ok(Waveform::Builtin { peak_mmhg: case.pressure.peak_mmhg, period_s: case.slice.period_s })
     }
 
     /// dp at time t (s), mmHg.
@@ -92,16 +86,12 @@ impl Waveform {
                 }
                 a.1 + (b.1 - a.1) * (t - a.0) / (b.0 - a.0)
             }
-            Waveform::Builtin {
-                peak_mmhg,
-                period_s,
-            } => {
+            Waveform::Builtin { peak_mmhg, period_s } => {
                 let tau = t.rem_euclid(*period_s) / period_s;
                 if tau <= PULSE_START || tau >= PULSE_END {
                     return 0.0;
                 }
-                let s =
-                    (std::f64::consts::PI * (tau - PULSE_START) / (PULSE_END - PULSE_START)).sin();
+                let s = (std::f64::consts::PI * (tau - PULSE_START) / (PULSE_END - PULSE_START)).sin();
                 peak_mmhg * s.max(0.0).powf(PULSE_SHAPE)
             }
         }
@@ -114,10 +104,7 @@ mod tests {
 
     #[test]
     fn builtin_peaks_at_peak_and_is_periodic() {
-        let w = Waveform::Builtin {
-            peak_mmhg: 110.0,
-            period_s: 0.91,
-        };
+        let w = Waveform::Builtin { peak_mmhg: 110.0, period_s: 0.91 };
         let tm = 0.5 * (PULSE_START + PULSE_END) * 0.91;
         assert!((w.at(tm) - 110.0).abs() < 1e-9);
         assert_eq!(w.at(0.0), 0.0);
@@ -127,10 +114,7 @@ mod tests {
 
     #[test]
     fn samples_are_linear_and_wrap() {
-        let w = Waveform::Samples {
-            samples: vec![(0.1, 0.0), (0.3, 100.0), (0.5, 0.0)],
-            period_s: 1.0,
-        };
+        let w = Waveform::Samples { samples: vec![(0.1, 0.0), (0.3, 100.0), (0.5, 0.0)], period_s: 1.0 };
         assert!((w.at(0.2) - 50.0).abs() < 1e-12);
         assert!((w.at(0.3) - 100.0).abs() < 1e-12);
         assert_eq!(w.at(0.05), 0.0);

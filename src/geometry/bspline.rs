@@ -156,11 +156,7 @@ impl BSpline {
                 knots[p + j] = (1.0 - alpha) * ub[i - 1] + alpha * ub[i];
             }
         }
-        let mut spline = BSpline {
-            degree: p,
-            knots,
-            ctrl: vec![Vec2::zeros(); nc],
-        };
+        let mut spline = BSpline { degree: p, knots, ctrl: vec![Vec2::zeros(); nc] };
         // Basis matrix N (m x nc).
         let mut nmat = DMatrix::<Real>::zeros(m, nc);
         let mut row = vec![0.0; nc];
@@ -190,10 +186,7 @@ impl BSpline {
         }
         let ata = a.transpose() * &a;
         let atb = a.transpose() * &bx;
-        let sol = ata
-            .lu()
-            .solve(&atb)
-            .unwrap_or_else(|| DMatrix::zeros(ni, 2));
+        let sol = ata.lu().solve(&atb).unwrap_or_else(|| DMatrix::zeros(ni, 2));
         spline.ctrl[0] = q0;
         spline.ctrl[nc - 1] = qm;
         for j in 0..ni {
@@ -226,10 +219,7 @@ impl BSpline {
     fn length_between(&self, a: Real, b: Real) -> Real {
         let h = 0.5 * (b - a);
         let c = 0.5 * (a + b);
-        GL5.iter()
-            .map(|&(x, w)| w * self.eval(c + h * x).1.norm())
-            .sum::<Real>()
-            * h
+        GL5.iter().map(|&(x, w)| w * self.eval(c + h * x).1.norm()).sum::<Real>() * h
     }
 
     /// Total arc length.
@@ -286,9 +276,7 @@ mod tests {
 
     #[test]
     fn interpolates_its_points() {
-        let pts: Vec<Vec2> = (0..7)
-            .map(|k| Vec2::new(k as Real, ((k as Real) * 0.7).sin()))
-            .collect();
+        let pts: Vec<Vec2> = (0..7).map(|k| Vec2::new(k as Real, ((k as Real) * 0.7).sin())).collect();
         let s = BSpline::fit(&pts, 3, pts.len());
         // The chord-length parameter of each point maps back onto it.
         let total: Real = pts.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
@@ -298,19 +286,13 @@ mod tests {
                 u += (pts[k] - pts[k - 1]).norm() / total;
             }
             let c = s.eval(u.min(1.0)).0;
-            assert!(
-                (c - pts[k]).norm() < 1e-9,
-                "point {k}: {c:?} vs {:?}",
-                pts[k]
-            );
+            assert!((c - pts[k]).norm() < 1e-9, "point {k}: {c:?} vs {:?}", pts[k]);
         }
     }
 
     #[test]
     fn derivative_matches_finite_difference() {
-        let pts: Vec<Vec2> = (0..9)
-            .map(|k| Vec2::new(k as Real, (k as Real * 0.4).cos()))
-            .collect();
+        let pts: Vec<Vec2> = (0..9).map(|k| Vec2::new(k as Real, (k as Real * 0.4).cos())).collect();
         let s = BSpline::fit(&pts, 3, 6);
         for &u in &[0.05, 0.3, 0.5, 0.77, 0.95] {
             let h = 1e-6;

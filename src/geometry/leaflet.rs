@@ -70,30 +70,20 @@ mod tests {
         for (k, n) in nodes.iter().enumerate() {
             let t = t0 + (t1 - t0) * k as Real / 10.0;
             let exact = Vec2::new(r * t.cos(), r * t.sin());
-            assert!(
-                (n - exact).norm() < 1e-6,
-                "node {k}: err {}",
-                (n - exact).norm()
-            );
+            assert!((n - exact).norm() < 1e-6, "node {k}: err {}", (n - exact).norm());
         }
     }
 
     #[test]
     fn exact_count_is_kept() {
-        let pts = vec![
-            Vec2::new(0.0, 0.0),
-            Vec2::new(1.0, 0.0),
-            Vec2::new(3.0, -1.0),
-        ];
+        let pts = vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(3.0, -1.0)];
         assert_eq!(resample_leaflet(&pts, 2), pts);
     }
 
     #[test]
     fn turning_sign() {
         let u = Vec2::new(1.0, 0.0);
-        assert!(
-            (turning_angle(u, Vec2::new(0.0, 1.0)) - std::f64::consts::FRAC_PI_2).abs() < 1e-15
-        );
+        assert!((turning_angle(u, Vec2::new(0.0, 1.0)) - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         assert!(turning_angle(u, Vec2::new(1.0, -1.0)) < 0.0);
     }
 }

@@ -123,10 +123,7 @@ impl PeriodicSpline {
     /// through both.
     pub fn new(t_s: &[Real], v: &[Real], period_s: Real) -> Result<Self, TrackError> {
         if t_s.len() != v.len() {
-            return Err(TrackError::LengthMismatch {
-                times: t_s.len(),
-                values: v.len(),
-            });
+            return Err(TrackError::LengthMismatch { times: t_s.len(), values: v.len() });
         }
         if t_s.is_empty() {
             return Err(TrackError::Empty);
@@ -142,18 +139,10 @@ impl PeriodicSpline {
                 return Err(TrackError::NonFiniteValue { index, value });
             }
             if !(0.0..period_s).contains(&t) {
-                return Err(TrackError::TimeOutOfRange {
-                    index,
-                    t_s: t,
-                    period_s,
-                });
+                return Err(TrackError::TimeOutOfRange { index, t_s: t, period_s });
             }
             if index > 0 && t <= t_s[index - 1] {
-                return Err(TrackError::NotIncreasing {
-                    index,
-                    t_s: t,
-                    previous_s: t_s[index - 1],
-                });
+                return Err(TrackError::NotIncreasing { index, t_s: t, previous_s: t_s[index - 1] });
             }
         }
         let n = t_s.len();
@@ -168,12 +157,7 @@ impl PeriodicSpline {
             m.push(m[0]);
             m
         };
-        Ok(Self {
-            t,
-            v: vv,
-            m,
-            period_s,
-        })
+        Ok(Self { t, v: vv, m, period_s })
     }
 
     /// The period T, s.
@@ -195,10 +179,7 @@ impl PeriodicSpline {
         }
         let n = self.t.len() - 1;
         // First knot strictly greater than tau, minus one: t_i <= tau < t_{i+1}.
-        let i = self.t[..n]
-            .partition_point(|&k| k <= tau)
-            .saturating_sub(1)
-            .min(n - 1);
+        let i = self.t[..n].partition_point(|&k| k <= tau).saturating_sub(1).min(n - 1);
         let h = self.t[i + 1] - self.t[i];
         let b = ((tau - self.t[i]) / h).clamp(0.0, 1.0);
         (i, h, 1.0 - b, b)
@@ -306,10 +287,7 @@ impl Track2 {
     pub fn new(t_s: &[Real], xy_mm: &[Vec2], period_s: Real) -> Result<Self, TrackError> {
         let xs: Vec<Real> = xy_mm.iter().map(|p| p.x).collect();
         let ys: Vec<Real> = xy_mm.iter().map(|p| p.y).collect();
-        Ok(Self {
-            x: PeriodicSpline::new(t_s, &xs, period_s)?,
-            y: PeriodicSpline::new(t_s, &ys, period_s)?,
-        })
+        Ok(Self { x: PeriodicSpline::new(t_s, &xs, period_s)?, y: PeriodicSpline::new(t_s, &ys, period_s)? })
     }
 
     /// The period T, s.
@@ -410,14 +388,8 @@ mod tests {
             let tt = 0.013 + k as Real * 0.0371;
             let fd1 = (s.eval(tt + h) - s.eval(tt - h)) / (2.0 * h);
             let fd2 = (s.d1(tt + h) - s.d1(tt - h)) / (2.0 * h);
-            assert!(
-                (fd1 - s.d1(tt)).abs() < 1e-4 * (1.0 + fd1.abs()),
-                "d1 at {tt}"
-            );
-            assert!(
-                (fd2 - s.d2(tt)).abs() < 1e-3 * (1.0 + fd2.abs()),
-                "d2 at {tt}"
-            );
+            assert!((fd1 - s.d1(tt)).abs() < 1e-4 * (1.0 + fd1.abs()), "d1 at {tt}");
+            assert!((fd2 - s.d2(tt)).abs() < 1e-3 * (1.0 + fd2.abs()), "d2 at {tt}");
         }
     }
 
@@ -433,10 +405,7 @@ mod tests {
             let tt = -p + 3.0 * p * k as Real / 1000.0;
             assert!((s.eval(tt) - (w * tt).sin()).abs() < 1e-3, "value at {tt}");
             // Velocity relative to its amplitude w.
-            assert!(
-                (s.d1(tt) - w * (w * tt).cos()).abs() < 1e-2 * w,
-                "d1 at {tt}"
-            );
+            assert!((s.d1(tt) - w * (w * tt).cos()).abs() < 1e-2 * w, "d1 at {tt}");
         }
     }
 
@@ -458,9 +427,7 @@ mod tests {
         // Sherman-Morrison against a dense LU of the same cyclic system.
         let n = 40;
         let p = 0.91;
-        let t: Vec<Real> = (0..n)
-            .map(|k| (k as Real + 0.3 * ((k * 7 % 5) as Real) / 5.0) * p / n as Real)
-            .collect();
+        let t: Vec<Real> = (0..n).map(|k| (k as Real + 0.3 * ((k * 7 % 5) as Real) / 5.0) * p / n as Real).collect();
         let v: Vec<Real> = (0..n).map(|k| ((k * 13 % 11) as Real) - 5.0).collect();
         let s = PeriodicSpline::new(&t, &v, p).unwrap();
         let mut tk = t.clone();
@@ -488,23 +455,14 @@ mod tests {
         assert_eq!(PeriodicSpline::new(&[], &[], p), Err(TrackError::Empty));
         assert!(matches!(
             PeriodicSpline::new(&[0.0, 0.1], &[1.0], p),
-            Err(TrackError::LengthMismatch {
-                times: 2,
-                values: 1
-            })
+            Err(TrackError::LengthMismatch { times: 2, values: 1 })
         ));
-        assert!(matches!(
-            PeriodicSpline::new(&[0.0], &[1.0], 0.0),
-            Err(TrackError::BadPeriod { .. })
-        ));
+        assert!(matches!(PeriodicSpline::new(&[0.0], &[1.0], 0.0), Err(TrackError::BadPeriod { .. })));
         assert!(matches!(
             PeriodicSpline::new(&[0.0, 0.91], &[1.0, 2.0], p),
             Err(TrackError::TimeOutOfRange { index: 1, .. })
         ));
-        assert!(matches!(
-            PeriodicSpline::new(&[-0.1], &[1.0], p),
-            Err(TrackError::TimeOutOfRange { index: 0, .. })
-        ));
+        assert!(matches!(PeriodicSpline::new(&[-0.1], &[1.0], p), Err(TrackError::TimeOutOfRange { index: 0, .. })));
         assert!(matches!(
             PeriodicSpline::new(&[0.0, 0.2, 0.2], &[1.0, 2.0, 3.0], p),
             Err(TrackError::NotIncreasing { index: 2, .. })
@@ -517,9 +475,7 @@ mod tests {
             PeriodicSpline::new(&[0.0], &[Real::INFINITY], p),
             Err(TrackError::NonFiniteValue { index: 0, .. })
         ));
-        let msg = PeriodicSpline::new(&[0.0, 0.95], &[1.0, 2.0], p)
-            .unwrap_err()
-            .to_string();
+        let msg = PeriodicSpline::new(&[0.0, 0.95], &[1.0, 2.0], p).unwrap_err().to_string();
         assert!(msg.contains("sample 1") && msg.contains("0.95"), "{msg}");
     }
 
@@ -528,10 +484,7 @@ mod tests {
         let p = 1.0;
         let n = 32;
         let t: Vec<Real> = (0..n).map(|k| k as Real / n as Real).collect();
-        let xy: Vec<Vec2> = t
-            .iter()
-            .map(|&t| Vec2::new((2.0 * PI * t).cos(), (2.0 * PI * t).sin()) * 3.0)
-            .collect();
+        let xy: Vec<Vec2> = t.iter().map(|&t| Vec2::new((2.0 * PI * t).cos(), (2.0 * PI * t).sin()) * 3.0).collect();
         let tr = Track2::new(&t, &xy, p).unwrap();
         assert_eq!(tr.period_s(), 1.0);
         for k in 0..100 {

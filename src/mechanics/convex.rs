@@ -25,11 +25,7 @@ pub struct ConvexReport {
 
 /// Whether every active segment with a free end is linear elastic.
 pub fn applies(net: &Network) -> bool {
-    net.links.is_empty()
-        && net
-            .segments
-            .iter()
-            .all(|s| !s.active || s.law.linear_stiffness().is_some())
+    net.links.is_empty() && net.segments.iter().all(|s| !s.active || s.law.linear_stiffness().is_some())
 }
 
 /// Solves the SOCP; on success writes the free nodes of `x`. Returns `None`
@@ -49,9 +45,7 @@ pub fn solve(net: &Network, x: &mut [Vec2], tight: bool) -> Option<ConvexReport>
         .segments
         .iter()
         .enumerate()
-        .filter(|(_, s)| {
-            s.active && (net.dof[s.a as usize] != FIXED || net.dof[s.b as usize] != FIXED)
-        })
+        .filter(|(_, s)| s.active && (net.dof[s.a as usize] != FIXED || net.dof[s.b as usize] != FIXED))
         .map(|(k, _)| k)
         .collect();
     let ns = segs.len();
@@ -111,16 +105,10 @@ pub fn solve(net: &Network, x: &mut [Vec2], tight: bool) -> Option<ConvexReport>
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
     solver.solve();
     let sol = &solver.solution;
-    if matches!(
-        sol.status,
-        SolverStatus::Solved | SolverStatus::AlmostSolved
-    ) {
+    if matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
         for (k, &g) in net.free_nodes.iter().enumerate() {
             x[g as usize] = Vec2::new(sol.x[2 * k], sol.x[2 * k + 1]);
         }
     }
-    Some(ConvexReport {
-        status: sol.status,
-        iterations: sol.iterations,
-    })
+    Some(ConvexReport { status: sol.status, iterations: sol.iterations })
 }

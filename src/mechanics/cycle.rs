@@ -33,10 +33,7 @@ pub struct CycleSettings {
 
 impl Default for CycleSettings {
     fn default() -> Self {
-        Self {
-            dt_s: 1e-3,
-            every: 1,
-        }
+        Self { dt_s: 1e-3, every: 1 }
     }
 }
 
@@ -137,27 +134,22 @@ impl Motion {
         let period = case.slice.period_s;
         let mut tracks: Vec<(u32, Track2)> = Vec::new();
         let mut ignored = Vec::new();
-        let mut add = |name: &str,
-                       tr: Result<Track2, TrackError>,
-                       tracks: &mut Vec<(u32, Track2)>|
-         -> Result<(), CycleError> {
-            let Some(g) = net.node(name) else {
-                ignored.push(name.to_string());
-                return Ok(());
+        let mut add =
+            |name: &str, tr: Result<Track2, TrackError>, tracks: &mut Vec<(u32, Track2)>| -> Result<(), CycleError> {
+                let Some(g) = net.node(name) else {
+                    ignored.push(name.to_string());
+                    return Ok(());
+                };
+                if net.dof[g as usize] != FIXED {
+                    ignored.push(name.to_string());
+                    return Ok(());
+                }
+                let tr = tr.map_err(|source| CycleError::Track { point: name.to_string(), source })?;
+                if !tracks.iter().any(|(h, _)| *h == g) {
+                    tracks.push((g, tr));
+                }
+                Ok(())
             };
-            if net.dof[g as usize] != FIXED {
-                ignored.push(name.to_string());
-                return Ok(());
-            }
-            let tr = tr.map_err(|source| CycleError::Track {
-                point: name.to_string(),
-                source,
-            })?;
-            if !tracks.iter().any(|(h, _)| *h == g) {
-                tracks.push((g, tr));
-            }
-            Ok(())
-        };
         for t in &case.motion.tracks {
             add(&t.point, Track2::new(&t.t_s, &t.xy_mm, period), &mut tracks)?;
         }
@@ -190,18 +182,11 @@ impl Motion {
 /// each end. Used for the work of the pressure in both modes.
 fn pressure_forces(net: &Network, case: &Case, x: &[Vec2], dp: Real, out: &mut Vec<(u32, Vec2)>) {
     out.clear();
-    let hx = [
-        x[net.leaflet_nodes[0][0] as usize].x,
-        x[net.leaflet_nodes[1][0] as usize].x,
-    ];
+    let hx = [x[net.leaflet_nodes[0][0] as usize].x, x[net.leaflet_nodes[1][0] as usize].x];
     let w = case.slice.width_mm;
     for side in Side::BOTH {
         let i = side as usize;
-        let sign = if hx[i] < hx[1 - i] || (hx[i] == hx[1 - i] && i == 0) {
-            1.0
-        } else {
-            -1.0
-        };
+        let sign = if hx[i] < hx[1 - i] || (hx[i] == hx[1 - i] && i == 0) { 1.0 } else { -1.0 };
         let nodes = &net.leaflet_nodes[i];
         for wn in nodes.windows(2) {
             let d = x[wn[1] as usize] - x[wn[0] as usize];
@@ -225,6 +210,8 @@ struct Runner<'a> {
     pf1: Vec<(u32, Vec2)>,
     iterations: usize,
     residual: Real,
+    /// Positions, arm states and energy at the start of the last step.
+    prestep: (Vec<Vec2>, Vec<ArmState>, Energy),
 }
 
 impl Runner<'_> {
@@ -239,19 +226,20 @@ impl Runner<'_> {
     fn advance(&mut self, t0: Real, t1: Real, depth: u32) -> Result<(), SolveReport> {
         let x0 = self.x.clone();
         self.motion.apply(t1, &mut self.x);
-        self.net.visco = Some(ViscoStep {
-            h: t1 - t0,
-            state: self.state.clone(),
-        });
+        self.net.visco = Some(ViscoStep { h: t1 - t0, state: self.state.clone() });
         let dp1 = self.dp(t1);
-        let rep = newton::solve(
-            &self.net,
-            &mut self.x,
-            dp1,
-            &NewtonSettings::default(),
-            &mut self.ws,
-        );
+        let start = self.x.clone();
+        let mut rep = newton::solve(&self.net, &mut self.x, dp1, &NewtonSettings::default(), &mut self.ws);
         self.iterations += rep.iterations;
+        if rep.status != NewtonStatus::Converged {
+            // Careful retry: short monotone steps, for states near the kinks
+            // of contact and slack chordae where full steps cycle.
+            self.x.copy_from_slice(&start);
+            let careful =
+                NewtonSettings { max_step_mm: 0.05, max_nonmonotone: 0, max_iter: 400, ..NewtonSettings::default() };
+            rep = newton::solve(&self.net, &mut self.x, dp1, &careful, &mut self.ws);
+            self.iterations += rep.iterations;
+        }
         if rep.status != NewtonStatus::Converged {
             self.x = x0;
             if depth < 6 {
@@ -260,18 +248,14 @@ impl Runner<'_> {
                 return self.advance(tm, t1, depth + 1);
             }
             let status = match rep.status {
-                NewtonStatus::NonFinite(g) => Status::NonFinite {
-                    node: self.net.names[g as usize].clone(),
-                },
+                NewtonStatus::NonFinite(g) => Status::NonFinite { node: self.net.names[g as usize].clone() },
                 other => {
-                    if let Some(node) = mechanical::unheld_leaflet(&self.net)
-                        .filter(|_| self.net.mode == Mode::Mechanical)
+                    if let Some(node) =
+                        mechanical::unheld_leaflet(&self.net).filter(|_| self.net.mode == Mode::Mechanical)
                     {
                         Status::Flail { node }
                     } else {
-                        Status::NotConverged {
-                            reason: format!("step {t0:.4}-{t1:.4} s: newton {other:?}"),
-                        }
+                        Status::NotConverged { reason: format!("step {t0:.4}-{t1:.4} s: newton {other:?}") }
                     }
                 }
             };
@@ -283,7 +267,13 @@ impl Runner<'_> {
             });
         }
         self.residual = rep.residual_n;
-        // Commit the step: arm states, dissipation, pressure work.
+        self.prestep = (x0.clone(), self.state.clone(), self.energy);
+        self.commit(t0, t1, &x0);
+        Ok(())
+    }
+
+    /// Commits a converged step: arm states, dissipation, pressure work.
+    fn commit(&mut self, t0: Real, t1: Real, x0: &[Vec2]) {
         let h = t1 - t0;
         for (k, s) in self.net.segments.iter().enumerate() {
             let Some(p) = visco_params(&s.law) else {
@@ -293,11 +283,7 @@ impl Runner<'_> {
             if s.active {
                 let r = five_element::step(&p, &self.state[k], e, h);
                 self.energy.dissipated_mj += r.dissipated;
-                self.state[k] = ArmState {
-                    e0: e.max(0.0),
-                    f1: r.f1,
-                    f2: r.f2,
-                };
+                self.state[k] = ArmState { e0: e.max(0.0), f1: r.f1, f2: r.f2 };
             } else {
                 self.state[k] = ArmState::default();
             }
@@ -306,7 +292,7 @@ impl Runner<'_> {
         let dp1r = self.wave.at(t1) * MMHG_TO_N_PER_MM2;
         let mut pf0 = std::mem::take(&mut self.pf0);
         let mut pf1 = std::mem::take(&mut self.pf1);
-        pressure_forces(&self.net, self.case, &x0, dp0, &mut pf0);
+        pressure_forces(&self.net, self.case, x0, dp0, &mut pf0);
         pressure_forces(&self.net, self.case, &self.x, dp1r, &mut pf1);
         for ((g, f0), (_, f1)) in pf0.iter().zip(&pf1) {
             let d = self.x[*g as usize] - x0[*g as usize];
@@ -314,19 +300,86 @@ impl Runner<'_> {
         }
         self.pf0 = pf0;
         self.pf1 = pf1;
+    }
+
+    /// Lets the chordae `broke` give way at t1: the step t0 -> t1 is redone
+    /// from its start state while their force fades from 1 to 0 (adaptive
+    /// steps in the fade), then they are marked ruptured.
+    fn give_way(&mut self, t0: Real, t1: Real, mask: Vec<bool>, broke: &[usize]) -> Result<(), SolveReport> {
+        let dp1 = self.dp(t1);
+        let prestep = self.prestep.clone();
+        self.state = prestep.1.clone();
+        self.energy = prestep.2;
+        self.net.visco = Some(ViscoStep { h: t1 - t0, state: self.state.clone() });
+        self.net.fade = Some(super::network::Fade { mask, s: 1.0 });
+        let mut good = self.x.clone();
+        let mut s_done: Real = 1.0;
+        let mut ds: Real = 1.0;
+        let settings = NewtonSettings::default();
+        while s_done > 0.0 {
+            let target = (s_done - ds).max(0.0);
+            if let Some(f) = self.net.fade.as_mut() {
+                f.s = target;
+            }
+            self.x.copy_from_slice(&good);
+            let rep = newton::solve(&self.net, &mut self.x, dp1, &settings, &mut self.ws);
+            self.iterations += rep.iterations;
+            if rep.status == NewtonStatus::Converged {
+                good.copy_from_slice(&self.x);
+                s_done = target;
+                ds = (ds * 2.0).min(1.0);
+            } else {
+                ds *= 0.5;
+                if ds < 1.0 / 4096.0 {
+                    self.net.fade = None;
+                    for &ci in broke {
+                        let cut: Vec<bool> =
+                            self.net.chordae[ci].segments.clone().map(|k| !self.net.segments[k].active).collect();
+                        self.net.set_ruptured(ci, true, &cut);
+                    }
+                    let status =
+                        match mechanical::unheld_leaflet(&self.net).filter(|_| self.net.mode == Mode::Mechanical) {
+                            Some(node) => Status::Flail { node },
+                            None => Status::NotConverged {
+                                reason: format!(
+                                    "rupture at {t1:.4} s: no equilibrium found as the chorda gave way (newton {:?})",
+                                    rep.status
+                                ),
+                            },
+                        };
+                    return Err(SolveReport {
+                        status,
+                        iterations: self.iterations,
+                        residual_n: rep.residual_n,
+                        method: "cycle",
+                    });
+                }
+            }
+        }
+        self.net.fade = None;
+        for &ci in broke {
+            let cut: Vec<bool> = self.net.chordae[ci].segments.clone().map(|k| !self.net.segments[k].active).collect();
+            self.net.set_ruptured(ci, true, &cut);
+        }
+        if self.net.mode == Mode::Mechanical
+            && let Some(node) = mechanical::unheld_leaflet(&self.net)
+        {
+            return Err(SolveReport {
+                status: Status::Flail { node },
+                iterations: self.iterations,
+                residual_n: Real::NAN,
+                method: "cycle",
+            });
+        }
+        // Redo the commit of the step with the new state at t1.
+        let x0 = prestep.0;
+        self.commit(t0, t1, &x0);
         Ok(())
     }
 
     fn frame(&self, t: Real) -> Frame {
         let forces = results::static_forces(&self.net, &self.x);
-        results::frame(
-            &self.net,
-            &self.x,
-            &forces,
-            t,
-            self.wave.at(t),
-            self.residual,
-        )
+        results::frame(&self.net, &self.x, &forces, t, self.wave.at(t), self.residual)
     }
 }
 
@@ -361,6 +414,7 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
         pf1: Vec::new(),
         iterations: 0,
         residual: 0.0,
+        prestep: (Vec::new(), Vec::new(), Energy::default()),
     };
     let period = case.slice.period_s;
     let nsteps = (period / settings.dt_s).round().max(1.0) as usize;
@@ -375,15 +429,7 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
     r.motion.apply(0.0, &mut r.x);
     if mode == Mode::Mechanical {
         if let Some(node) = mechanical::unheld_leaflet(&r.net) {
-            return Ok(failed(
-                r,
-                Status::Flail { node },
-                0.0,
-                frames,
-                steps,
-                events,
-                ignored_tracks,
-            ));
+            return Ok(failed(r, Status::Flail { node }, 0.0, frames, steps, events, ignored_tracks));
         }
         let dp0 = r.dp(0.0);
         let rep = mechanical::solve_from_rest(&r.net, &mut r.x, dp0, &mut r.ws);
@@ -400,11 +446,7 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
         }
         r.residual = rep.residual_n;
     }
-    let record = |r: &Runner,
-                  t: Real,
-                  steps: &mut Vec<StepRecord>,
-                  peak: &mut (Real, Option<Frame>)|
-     -> Frame {
+    let record = |r: &Runner, t: Real, steps: &mut Vec<StepRecord>, peak: &mut (Real, Option<Frame>)| -> Frame {
         let f = r.frame(t);
         let cf: Vec<Real> = f.chordae.iter().map(|c| c.force_n).collect();
         let m = cf.iter().cloned().fold(0.0, Real::max);
@@ -423,20 +465,20 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
     frames.push(record(&r, 0.0, &mut steps, &mut peak));
     for n in 0..nsteps {
         let (t0, t1) = (n as Real * dt, (n + 1) as Real * dt);
-        let saved_x = r.x.clone();
-        let saved_state = r.state.clone();
-        let saved_energy = r.energy;
+        if let Err(rep) = r.advance(t0, t1, 0) {
+            let st = rep.status.clone();
+            let mut res = failed(r, st, t1, frames, steps, events, ignored_tracks);
+            res.report.residual_n = rep.residual_n;
+            return Ok(res);
+        }
+        // Ruptures at the end of the step: the chordae past F* give way
+        // (their force faded from 1 to 0 at t1, a homotopy from the state
+        // with them to the state without), then the step is committed; a
+        // cascade within one step is found the same way.
         loop {
-            if let Err(rep) = r.advance(t0, t1, 0) {
-                let st = rep.status.clone();
-                let mut res = failed(r, st, t1, frames, steps, events, ignored_tracks);
-                res.report.residual_n = rep.residual_n;
-                return Ok(res);
-            }
-            // Ruptures at the end of the step: roll back and redo the step
-            // without them (a cascade within one step is found the same way).
             let forces = results::static_forces(&r.net, &r.x);
-            let mut broke = false;
+            let mut mask = vec![false; r.net.segments.len()];
+            let mut broke = Vec::new();
             for ci in 0..r.net.chordae.len() {
                 let ch = &r.net.chordae[ci];
                 if ch.ruptured {
@@ -450,33 +492,20 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
                         force_n: f,
                         critical_n: ch.critical_n,
                     });
-                    let cut: Vec<bool> = ch
-                        .segments
-                        .clone()
-                        .map(|k| !r.net.segments[k].active)
-                        .collect();
-                    r.net.set_ruptured(ci, true, &cut);
-                    broke = true;
+                    for k in ch.segments.clone() {
+                        mask[k] = r.net.segments[k].active;
+                    }
+                    broke.push(ci);
                 }
             }
-            if !broke {
+            if broke.is_empty() {
                 break;
             }
-            r.x = saved_x.clone();
-            r.state = saved_state.clone();
-            r.energy = saved_energy;
-            if mode == Mode::Mechanical
-                && let Some(node) = mechanical::unheld_leaflet(&r.net)
-            {
-                return Ok(failed(
-                    r,
-                    Status::Flail { node },
-                    t1,
-                    frames,
-                    steps,
-                    events,
-                    ignored_tracks,
-                ));
+            if let Err(rep) = r.give_way(t0, t1, mask, &broke) {
+                let st = rep.status.clone();
+                let mut res = failed(r, st, t1, frames, steps, events, ignored_tracks);
+                res.report.residual_n = rep.residual_n;
+                return Ok(res);
             }
         }
         let f = record(&r, t1, &mut steps, &mut peak);
@@ -508,12 +537,7 @@ fn failed(
     ignored_tracks: Vec<String>,
 ) -> CycleResult {
     CycleResult {
-        report: SolveReport {
-            status,
-            iterations: r.iterations,
-            residual_n: r.residual,
-            method: "cycle",
-        },
+        report: SolveReport { status, iterations: r.iterations, residual_n: r.residual, method: "cycle" },
         net: r.net,
         failed_at_s: Some(t),
         frames,

@@ -35,13 +35,7 @@ fn ddangle(w: Vec2) -> Matrix2<Real> {
 /// Rotational spring at joint `xi` between links (xa→xi) and (xi→xb):
 /// energy kb (phi - phi0)² / 2, phi the signed turning angle (model.md,
 /// "Bending"). Returns the forces on (a, i, b) and their derivatives.
-pub fn bending(
-    xa: Vec2,
-    xi: Vec2,
-    xb: Vec2,
-    kb: Real,
-    phi0: Real,
-) -> ([Vec2; 3], [[Matrix2<Real>; 3]; 3]) {
+pub fn bending(xa: Vec2, xi: Vec2, xb: Vec2, kb: Real, phi0: Real) -> ([Vec2; 3], [[Matrix2<Real>; 3]; 3]) {
     let u = xi - xa;
     let v = xb - xi;
     let phi = (u.x * v.y - u.y * v.x).atan2(u.dot(&v));
@@ -107,20 +101,12 @@ pub fn contact(p: Vec2, a: Vec2, b: Vec2, gap: Real, kc: Real, jacobian: bool) -
             let dn_db = w;
             let dd_da = -e * 2.0;
             let dd_db = e * 2.0;
-            [
-                dn_dp / ee,
-                (dn_da - dd_da * s) / ee,
-                (dn_db - dd_db * s) / ee,
-            ]
+            [dn_dp / ee, (dn_da - dd_da * s) / ee, (dn_db - dd_db * s) / ee]
         } else {
             [Vec2::zeros(); 3]
         };
         // dq/dx = [I, -(1-s) I, -s I] - e dsᵀ.
-        let dq = [
-            id - e * ds[0].transpose(),
-            -id * (1.0 - s) - e * ds[1].transpose(),
-            -id * s - e * ds[2].transpose(),
-        ];
+        let dq = [id - e * ds[0].transpose(), -id * (1.0 - s) - e * ds[1].transpose(), -id * s - e * ds[2].transpose()];
         let mmat = (id * ((gap - d) / d) - (n * n.transpose()) * (gap / d)) * kc;
         for m in 0..3 {
             let dfp = mmat * dq[m];

@@ -47,11 +47,7 @@ pub fn linear_guess(net: &Network, x: &mut [Vec2]) {
     }
     // Exact solve first; a node cut off from every prescribed point makes
     // the matrix singular, and then a tiny tie holds it where it is.
-    let sol = l
-        .clone()
-        .lu()
-        .solve(&rhs)
-        .filter(|s| s.iter().all(|v| v.is_finite()));
+    let sol = l.clone().lu().solve(&rhs).filter(|s| s.iter().all(|v| v.is_finite()));
     let sol = sol.or_else(|| {
         let tie = 1e-9 * wmax.max(1.0);
         for (k, &gn) in net.free_nodes.iter().enumerate() {
@@ -73,16 +69,9 @@ pub fn linear_guess(net: &Network, x: &mut [Vec2]) {
 
 /// Newton polish of the convex solution: from clarabel's point (which fixes
 /// the slack set and the basin) Newton converges in a few steps to 1e-10 N.
-pub fn convex_then_polish(
-    net: &Network,
-    x: &mut [Vec2],
-    ws: &mut Workspace,
-) -> Option<SolveReport> {
+pub fn convex_then_polish(net: &Network, x: &mut [Vec2], ws: &mut Workspace) -> Option<SolveReport> {
     let c = convex::solve(net, x, true)?;
-    if !matches!(
-        c.status,
-        clarabel::solver::SolverStatus::Solved | clarabel::solver::SolverStatus::AlmostSolved
-    ) {
+    if !matches!(c.status, clarabel::solver::SolverStatus::Solved | clarabel::solver::SolverStatus::AlmostSolved) {
         return None;
     }
     let pol = newton::solve(net, x, 0.0, &NewtonSettings::default(), ws);
@@ -90,9 +79,7 @@ pub fn convex_then_polish(
         SolveReport::converged(pol.iterations, pol.residual_n, "clarabel+newton")
     } else {
         SolveReport {
-            status: Status::NotConverged {
-                reason: format!("newton polish of the convex solution: {:?}", pol.status),
-            },
+            status: Status::NotConverged { reason: format!("newton polish of the convex solution: {:?}", pol.status) },
             iterations: pol.iterations,
             residual_n: pol.residual_n,
             method: "clarabel+newton",
@@ -117,19 +104,12 @@ pub fn solve(net: &Network, x: &mut [Vec2], warm: bool, ws: &mut Workspace) -> S
     // Fallback: the convex form, then a Newton polish from its solution.
     x.copy_from_slice(&start);
     if let Some(c) = convex::solve(net, x, true)
-        && matches!(
-            c.status,
-            clarabel::solver::SolverStatus::Solved | clarabel::solver::SolverStatus::AlmostSolved
-        )
+        && matches!(c.status, clarabel::solver::SolverStatus::Solved | clarabel::solver::SolverStatus::AlmostSolved)
     {
         let cvx = x.to_vec();
         let pol = newton::solve(net, x, 0.0, &settings, ws);
         if pol.status == NewtonStatus::Converged {
-            return SolveReport::converged(
-                rep.iterations + pol.iterations,
-                pol.residual_n,
-                "clarabel+newton",
-            );
+            return SolveReport::converged(rep.iterations + pol.iterations, pol.residual_n, "clarabel+newton");
         }
         x.copy_from_slice(&cvx);
         let r = net.assemble(x, 0.0, false, ws);
@@ -137,27 +117,16 @@ pub fn solve(net: &Network, x: &mut [Vec2], warm: bool, ws: &mut Workspace) -> S
             return SolveReport::converged(rep.iterations, r, "clarabel");
         }
         return SolveReport {
-            status: Status::NotConverged {
-                reason: format!("convex solve residual {r:.3e} N above tolerance"),
-            },
+            status: Status::NotConverged { reason: format!("convex solve residual {r:.3e} N above tolerance") },
             iterations: rep.iterations + pol.iterations,
             residual_n: r,
             method: "clarabel",
         };
     }
     let status = match rep.status {
-        NewtonStatus::NonFinite(g) => Status::NonFinite {
-            node: net.names[g as usize].clone(),
-        },
-        other => Status::NotConverged {
-            reason: format!("newton: {other:?}"),
-        },
+        NewtonStatus::NonFinite(g) => Status::NonFinite { node: net.names[g as usize].clone() },
+        other => Status::NotConverged { reason: format!("newton: {other:?}") },
     };
     let _ = DVector::<Real>::zeros(0);
-    SolveReport {
-        status,
-        iterations: rep.iterations,
-        residual_n: rep.residual_n,
-        method: "newton",
-    }
+    SolveReport { status, iterations: rep.iterations, residual_n: rep.residual_n, method: "newton" }
 }

@@ -35,17 +35,10 @@ pub fn unheld_leaflet(net: &Network) -> Option<String> {
         i
     }
     for s in net.segments.iter().filter(|s| s.active) {
-        let (a, b) = (
-            find(&mut parent, s.a as usize),
-            find(&mut parent, s.b as usize),
-        );
+        let (a, b) = (find(&mut parent, s.a as usize), find(&mut parent, s.b as usize));
         parent[a] = b;
     }
-    let pm_roots: Vec<usize> = net
-        .papillary_nodes
-        .iter()
-        .map(|&g| find(&mut parent, g as usize))
-        .collect();
+    let pm_roots: Vec<usize> = net.papillary_nodes.iter().map(|&g| find(&mut parent, g as usize)).collect();
     for side in 0..2 {
         let nodes = &net.leaflet_nodes[side];
         let held = nodes[1..].iter().any(|&g| {
@@ -89,37 +82,20 @@ fn leaflet_all_slack(net: &Network, x: &[Vec2], side: usize) -> bool {
 }
 
 fn settings() -> NewtonSettings {
-    NewtonSettings {
-        max_iter: 40,
-        ..NewtonSettings::default()
-    }
+    NewtonSettings { max_iter: 40, ..NewtonSettings::default() }
 }
 
-fn failure(
-    net: &Network,
-    x: &[Vec2],
-    st: &NewtonStatus,
-    iters: usize,
-    res: Real,
-    what: &str,
-) -> SolveReport {
+fn failure(net: &Network, x: &[Vec2], st: &NewtonStatus, iters: usize, res: Real, what: &str) -> SolveReport {
     if let NewtonStatus::NonFinite(g) = st {
         return SolveReport {
-            status: Status::NonFinite {
-                node: net.names[*g as usize].clone(),
-            },
+            status: Status::NonFinite { node: net.names[*g as usize].clone() },
             iterations: iters,
             residual_n: res,
             method: "newton",
         };
     }
     if let Some(node) = folded_joint(net, x) {
-        return SolveReport {
-            status: Status::Flail { node },
-            iterations: iters,
-            residual_n: res,
-            method: "newton",
-        };
+        return SolveReport { status: Status::Flail { node }, iterations: iters, residual_n: res, method: "newton" };
     }
     for side in 0..2 {
         if leaflet_all_slack(net, x, side) {
@@ -133,9 +109,7 @@ fn failure(
         }
     }
     SolveReport {
-        status: Status::NotConverged {
-            reason: format!("{what}: newton {st:?}"),
-        },
+        status: Status::NotConverged { reason: format!("{what}: newton {st:?}") },
         iterations: iters,
         residual_n: res,
         method: "newton",
@@ -145,12 +119,7 @@ fn failure(
 /// Checks a converged state for flail folding.
 fn accept(net: &Network, x: &[Vec2], iters: usize, res: Real, method: &'static str) -> SolveReport {
     if let Some(node) = folded_joint(net, x) {
-        return SolveReport {
-            status: Status::Flail { node },
-            iterations: iters,
-            residual_n: res,
-            method,
-        };
+        return SolveReport { status: Status::Flail { node }, iterations: iters, residual_n: res, method };
     }
     SolveReport::converged(iters, res, method)
 }
@@ -221,10 +190,7 @@ fn continuation(
                     &st,
                     iters,
                     res,
-                    &format!(
-                        "continuation stalled at {:.1} % of the pressure",
-                        100.0 * lam
-                    ),
+                    &format!("continuation stalled at {:.1} % of the pressure", 100.0 * lam),
                 );
             }
         }

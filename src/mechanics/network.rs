@@ -145,6 +145,19 @@ pub struct Network {
     /// During a cycle: the viscoelastic step every non-linear segment takes
     /// (static solves leave it `None` and use the instantaneous law).
     pub visco: Option<ViscoStep>,
+    /// While a chorda gives way (rupture in a cycle): its segments' forces
+    /// scaled by a factor going from 1 to 0, a homotopy from the state
+    /// with the chorda to the state without it.
+    pub fade: Option<Fade>,
+}
+
+/// Segments whose force is scaled by `s` (see [`Network::fade`]).
+#[derive(Clone, Debug)]
+pub struct Fade {
+    /// One flag per segment.
+    pub mask: Vec<bool>,
+    /// The scale, 0..=1.
+    pub s: Real,
 }
 
 /// The step of the five-element law the segments take in a cycle.
@@ -199,12 +212,7 @@ impl Workspace {
     /// A workspace sized for `net`.
     pub fn new(net: &Network) -> Self {
         let n = 2 * net.free_nodes.len();
-        Self {
-            r: DVector::zeros(n),
-            jac: DMatrix::zeros(n, n),
-            dq: DVector::zeros(n),
-            trial: net.ref_pos.clone(),
-        }
+        Self { r: DVector::zeros(n), jac: DMatrix::zeros(n, n), dq: DVector::zeros(n), trial: net.ref_pos.clone() }
     }
 
     /// Resizes after the network gained or lost free nodes or nodes.
@@ -267,15 +275,7 @@ impl Network {
                         }
                     }
                 }
-                segments.push(ChordSeg {
-                    chorda: ci,
-                    index: k,
-                    a,
-                    b,
-                    rest: s.rest_mm,
-                    law: s.law,
-                    active,
-                });
+                segments.push(ChordSeg { chorda: ci, index: k, a, b, rest: s.rest_mm, law: s.law, active });
             }
             chordae.push(ChordaInfo {
                 name: c.name.clone(),
@@ -295,10 +295,7 @@ impl Network {
         let mut bends = Vec::new();
         let mut contact = None;
         if mode == Mode::Mechanical {
-            let hinge_x = [
-                case.leaflet(Side::AL).nodes[0].x,
-                case.leaflet(Side::PL).nodes[0].x,
-            ];
+            let hinge_x = [case.leaflet(Side::AL).nodes[0].x, case.leaflet(Side::PL).nodes[0].x];
             for side in Side::BOTH {
                 let l = case.leaflet(side);
                 let ids = &leaflet_nodes[side as usize];
@@ -309,11 +306,7 @@ impl Network {
                 // counter-clockwise toward the atrium (model.md).
                 let me = hinge_x[side as usize];
                 let other = hinge_x[side.other() as usize];
-                let normal_sign = if me < other || (me == other && side == Side::AL) {
-                    1.0
-                } else {
-                    -1.0
-                };
+                let normal_sign = if me < other || (me == other && side == Side::AL) { 1.0 } else { -1.0 };
                 let e = l.modulus_mpa;
                 let t = l.thickness_mm;
                 let rests: Vec<Real> = l.nodes.windows(2).map(|w| (w[1] - w[0]).norm()).collect();
@@ -343,8 +336,7 @@ impl Network {
             }
             let ka_min = links.iter().map(|l| l.ka).fold(Real::INFINITY, Real::min);
             contact = Some(Contact {
-                gap: 0.5
-                    * (case.leaflet(Side::AL).thickness_mm + case.leaflet(Side::PL).thickness_mm),
+                gap: 0.5 * (case.leaflet(Side::AL).thickness_mm + case.leaflet(Side::PL).thickness_mm),
                 kc: 10.0 * ka_min,
                 chains: leaflet_nodes.clone(),
             });
@@ -371,11 +363,9 @@ impl Network {
             width_mm: width,
             leaflet_nodes,
             papillary_nodes,
-            thickness_mm: [
-                case.leaflet(Side::AL).thickness_mm,
-                case.leaflet(Side::PL).thickness_mm,
-            ],
+            thickness_mm: [case.leaflet(Side::AL).thickness_mm, case.leaflet(Side::PL).thickness_mm],
             visco: None,
+            fade: None,
         }
     }
 
@@ -448,11 +438,7 @@ impl Network {
         if jacobian {
             ws.jac.fill(0.0);
         }
-        let mut asm = Asm {
-            dof: &self.dof,
-            r: &mut ws.r,
-            jac: if jacobian { Some(&mut ws.jac) } else { None },
-        };
+        let mut asm = Asm { dof: &self.dof, r: &mut ws.r, jac: if jacobian { Some(&mut ws.jac) } else { None } };
         for (k, s) in self.segments.iter().enumerate() {
             if !s.active {
                 continue;
@@ -463,7 +449,13 @@ impl Network {
             }
             let d = x[b] - x[a];
             let l = d.norm();
-            let (f, kt) = self.segment_law(k, l - s.rest);
+            let (mut f, mut kt) = self.segment_law(k, l - s.rest);
+            if let Some(fd) = &self.fade
+                && fd.mask[k]
+            {
+                f *= fd.s;
+                kt *= fd.s;
+            }
             if f == 0.0 && kt == 0.0 {
                 continue;
             }
@@ -512,9 +504,7 @@ impl Network {
                     let p = p as usize;
                     for w in other.windows(2) {
                         let (a, b) = (w[0] as usize, w[1] as usize);
-                        if let Some((f, k)) =
-                            kernels::contact(x[p], x[a], x[b], c.gap, c.kc, asm.jac.is_some())
-                        {
+                        if let Some((f, k)) = kernels::contact(x[p], x[a], x[b], c.gap, c.kc, asm.jac.is_some()) {
                             let ids = [p, a, b];
                             for n in 0..3 {
                                 asm.force(ids[n], f[n]);

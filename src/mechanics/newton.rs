@@ -24,13 +24,7 @@ pub struct NewtonSettings {
 
 impl Default for NewtonSettings {
     fn default() -> Self {
-        Self {
-            tol_n: 1e-10,
-            max_iter: 60,
-            max_step_mm: 2.0,
-            min_alpha: 1.0 / 1024.0,
-            max_nonmonotone: 3,
-        }
+        Self { tol_n: 1e-10, max_iter: 60, max_step_mm: 2.0, min_alpha: 1.0 / 1024.0, max_nonmonotone: 3 }
     }
 }
 
@@ -62,22 +56,12 @@ pub struct NewtonReport {
 
 /// Solves `net` at pressure `dp` (N/mm²) from the positions `x` (updated in
 /// place; prescribed nodes are left as they are).
-pub fn solve(
-    net: &Network,
-    x: &mut [Vec2],
-    dp: Real,
-    s: &NewtonSettings,
-    ws: &mut Workspace,
-) -> NewtonReport {
+pub fn solve(net: &Network, x: &mut [Vec2], dp: Real, s: &NewtonSettings, ws: &mut Workspace) -> NewtonReport {
     ws.fit(net);
     let n = net.n_unknowns();
     let mut res = net.assemble(x, dp, true, ws);
     if n == 0 {
-        return NewtonReport {
-            status: NewtonStatus::Converged,
-            iterations: 0,
-            residual_n: 0.0,
-        };
+        return NewtonReport { status: NewtonStatus::Converged, iterations: 0, residual_n: 0.0 };
     }
     let mut it = 0;
     let mut nonmono = 0;
@@ -90,18 +74,10 @@ pub fn solve(
             };
         }
         if res < s.tol_n {
-            return NewtonReport {
-                status: NewtonStatus::Converged,
-                iterations: it,
-                residual_n: res,
-            };
+            return NewtonReport { status: NewtonStatus::Converged, iterations: it, residual_n: res };
         }
         if it >= s.max_iter {
-            return NewtonReport {
-                status: NewtonStatus::MaxIterations,
-                iterations: it,
-                residual_n: res,
-            };
+            return NewtonReport { status: NewtonStatus::MaxIterations, iterations: it, residual_n: res };
         }
         it += 1;
         let phi0 = ws.r.norm_squared();
@@ -120,22 +96,14 @@ pub fn solve(
         ws.dq.neg_mut();
         let lu = ws.jac.clone().lu();
         if !lu.solve_mut(&mut ws.dq) || ws.dq.iter().any(|v| !v.is_finite()) {
-            return NewtonReport {
-                status: NewtonStatus::Singular,
-                iterations: it,
-                residual_n: res,
-            };
+            return NewtonReport { status: NewtonStatus::Singular, iterations: it, residual_n: res };
         }
         // Cap the step.
         let mut big: Real = 0.0;
         for k in 0..n / 2 {
             big = big.max((ws.dq[2 * k].powi(2) + ws.dq[2 * k + 1].powi(2)).sqrt());
         }
-        let cap = if big > s.max_step_mm {
-            s.max_step_mm / big
-        } else {
-            1.0
-        };
+        let cap = if big > s.max_step_mm { s.max_step_mm / big } else { 1.0 };
         // Line search.
         let mut alpha = 1.0;
         let mut accepted = false;
@@ -150,10 +118,7 @@ pub fn solve(
             let r_trial = net.assemble(&trial, dp, false, ws);
             ws.trial = trial;
             let phi = ws.r.norm_squared();
-            if r_trial.is_finite()
-                && phi <= phi0 * (1.0 - 2e-4 * alpha * cap)
-                && !crosses(net, x, &ws.trial)
-            {
+            if r_trial.is_finite() && phi <= phi0 * (1.0 - 2e-4 * alpha * cap) && !crosses(net, x, &ws.trial) {
                 accepted = true;
                 break;
             }
@@ -179,11 +144,7 @@ pub fn solve(
             }
             if !full_ok {
                 let r = net.assemble(x, dp, false, ws);
-                return NewtonReport {
-                    status: NewtonStatus::LineSearchFailed,
-                    iterations: it,
-                    residual_n: r,
-                };
+                return NewtonReport { status: NewtonStatus::LineSearchFailed, iterations: it, residual_n: r };
             }
         } else {
             nonmono = 0;
@@ -211,9 +172,7 @@ pub fn crosses(net: &Network, x0: &[Vec2], x1: &[Vec2]) -> bool {
             }
             for w in c.chains[1 - side].windows(2) {
                 let (a, b) = (w[0] as usize, w[1] as usize);
-                if segments_intersect(p0, p1, x1[a], x1[b])
-                    || segments_intersect(p0, p1, x0[a], x0[b])
-                {
+                if segments_intersect(p0, p1, x1[a], x1[b]) || segments_intersect(p0, p1, x0[a], x0[b]) {
                     return true;
                 }
             }

@@ -104,14 +104,7 @@ pub fn segment_force(net: &Network, k: usize, x: &[Vec2]) -> Real {
 }
 
 /// Reads the frame off positions `x` with segment forces `forces`.
-pub fn frame(
-    net: &Network,
-    x: &[Vec2],
-    forces: &[Real],
-    t_s: Real,
-    dp_mmhg: Real,
-    residual_n: Real,
-) -> Frame {
+pub fn frame(net: &Network, x: &[Vec2], forces: &[Real], t_s: Real, dp_mmhg: Real, residual_n: Real) -> Frame {
     let points = net.names.iter().cloned().zip(x.iter().copied()).collect();
     let segments: Vec<SegmentState> = net
         .segments
@@ -147,34 +140,19 @@ pub fn frame(
         })
         .collect();
     let (coaptation_mm, prolapse_mm) = closure(net, x);
-    Frame {
-        t_s,
-        dp_mmhg,
-        residual_n,
-        points,
-        segments,
-        chordae,
-        coaptation_mm,
-        prolapse_mm,
-    }
+    Frame { t_s, dp_mmhg, residual_n, points, segments, chordae, coaptation_mm, prolapse_mm }
 }
 
 /// Static forces of every segment at `x`.
 pub fn static_forces(net: &Network, x: &[Vec2]) -> Vec<Real> {
-    (0..net.segments.len())
-        .map(|k| segment_force(net, k, x))
-        .collect()
+    (0..net.segments.len()).map(|k| segment_force(net, k, x)).collect()
 }
 
 /// Distance from `p` to the segment a-b.
 pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
     let e = b - a;
     let ee = e.norm_squared();
-    let s = if ee > 0.0 {
-        ((p - a).dot(&e) / ee).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
+    let s = if ee > 0.0 { ((p - a).dot(&e) / ee).clamp(0.0, 1.0) } else { 0.0 };
     (p - a - e * s).norm()
 }
 
@@ -205,11 +183,8 @@ pub fn closure(net: &Network, x: &[Vec2]) -> (Real, Real) {
         n = -n;
     }
     let n = n / n.norm().max(1e-300);
-    let prolapse = al[1..]
-        .iter()
-        .chain(pl[1..].iter())
-        .map(|&g| (x[g as usize] - h0).dot(&n))
-        .fold(Real::NEG_INFINITY, Real::max);
+    let prolapse =
+        al[1..].iter().chain(pl[1..].iter()).map(|&g| (x[g as usize] - h0).dot(&n)).fold(Real::NEG_INFINITY, Real::max);
     (coapt, prolapse)
 }
 

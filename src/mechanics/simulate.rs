@@ -31,10 +31,7 @@ pub fn static_solve(case: &Case, mode: Mode) -> Outcome {
         Mode::Kinematic => (kinematic::solve(&net, &mut x, false, &mut ws), 0.0),
         Mode::Mechanical => {
             let dp = case.pressure.peak_mmhg;
-            (
-                super::mechanical::solve_from_rest(&net, &mut x, dp * MMHG_TO_N_PER_MM2, &mut ws),
-                dp,
-            )
+            (super::mechanical::solve_from_rest(&net, &mut x, dp * MMHG_TO_N_PER_MM2, &mut ws), dp)
         }
     };
     finish(net, report, x, dp_mmhg, 0.0)
@@ -43,23 +40,11 @@ pub fn static_solve(case: &Case, mode: Mode) -> Outcome {
 /// Builds the outcome's frame and summary when the solve converged.
 pub fn finish(net: Network, report: SolveReport, x: Vec<Vec2>, dp_mmhg: f64, t_s: f64) -> Outcome {
     if !report.status.is_converged() {
-        return Outcome {
-            net,
-            report,
-            x,
-            frames: Vec::new(),
-            summary: None,
-        };
+        return Outcome { net, report, x, frames: Vec::new(), summary: None };
     }
     let forces = results::static_forces(&net, &x);
     let f = results::frame(&net, &x, &forces, t_s, dp_mmhg, report.residual_n);
     let frames = vec![f];
     let summary = Some(results::summary(&frames));
-    Outcome {
-        net,
-        report,
-        x,
-        frames,
-        summary,
-    }
+    Outcome { net, report, x, frames, summary }
 }

@@ -76,11 +76,6 @@ pub struct SolveReport {
 impl SolveReport {
     /// A converged report.
     pub fn converged(iterations: usize, residual_n: Real, method: &'static str) -> Self {
-        Self {
-            status: Status::Converged,
-            iterations,
-            residual_n,
-            method,
-        }
+        Self { status: Status::Converged, iterations, residual_n, method }
     }
 }

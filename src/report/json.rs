@@ -166,11 +166,7 @@ pub fn simulate_json(
         residual_n: report.residual_n,
         iterations: report.iterations,
         method: report.method.to_string(),
-        frames: if ok {
-            frames.iter().map(|f| frame_json(net, f)).collect()
-        } else {
-            Vec::new()
-        },
+        frames: if ok { frames.iter().map(|f| frame_json(net, f)).collect() } else { Vec::new() },
         summary: if ok { summary.map(summary_json) } else { None },
     }
 }
@@ -255,15 +251,9 @@ pub fn check_json(case: &Case) -> CheckJson {
         .map(|&side| {
             let l = case.leaflet(side);
             let rest: Vec<Real> = l.nodes.windows(2).map(|p| (p[1] - p[0]).norm()).collect();
-            let ka = rest
-                .iter()
-                .map(|r| l.modulus_mpa * l.thickness_mm * w / r)
-                .collect();
+            let ka = rest.iter().map(|r| l.modulus_mpa * l.thickness_mm * w / r).collect();
             let kb = (1..l.links)
-                .map(|k| {
-                    l.modulus_mpa * w * l.thickness_mm.powi(3)
-                        / (12.0 * 0.5 * (rest[k - 1] + rest[k]))
-                })
+                .map(|k| l.modulus_mpa * w * l.thickness_mm.powi(3) / (12.0 * 0.5 * (rest[k - 1] + rest[k])))
                 .collect();
             (
                 side.as_str().to_string(),
@@ -324,11 +314,7 @@ pub fn check_json(case: &Case) -> CheckJson {
         points: Points(pts),
         leaflets,
         chordae,
-        critical_n: case
-            .chordae
-            .iter()
-            .map(|c| (c.name.clone(), c.critical_n))
-            .collect(),
+        critical_n: case.chordae.iter().map(|c| (c.name.clone(), c.critical_n)).collect(),
         has_plan: case.plan.is_some(),
         has_expected: case.expected.is_some(),
     }
@@ -435,12 +421,7 @@ pub fn cycle_summary(res: &crate::mechanics::cycle::CycleResult) -> Option<Cycle
 }
 
 /// The whole cycle document.
-pub fn cycle_json(
-    case: &Case,
-    res: &crate::mechanics::cycle::CycleResult,
-    dt_s: Real,
-    every: usize,
-) -> CycleJson {
+pub fn cycle_json(case: &Case, res: &crate::mechanics::cycle::CycleResult, dt_s: Real, every: usize) -> CycleJson {
     let ok = res.report.status.is_converged();
     CycleJson {
         case: case.name.clone(),
@@ -458,12 +439,7 @@ pub fn cycle_json(
         events: res
             .events
             .iter()
-            .map(|e| EventJson {
-                t_s: e.t_s,
-                chorda: e.chorda.clone(),
-                force_n: e.force_n,
-                critical_n: e.critical_n,
-            })
+            .map(|e| EventJson { t_s: e.t_s, chorda: e.chorda.clone(), force_n: e.force_n, critical_n: e.critical_n })
             .collect(),
         summary: if ok { cycle_summary(res) } else { None },
         ignored_tracks: res.ignored_tracks.clone(),
@@ -479,10 +455,7 @@ pub fn cycle_csv(res: &crate::mechanics::cycle::CycleResult) -> String {
     }
     s.push('\n');
     for st in &res.steps {
-        s.push_str(&format!(
-            "{},{},{},{}",
-            st.t_s, st.dp_mmhg, st.coaptation_mm, st.prolapse_mm
-        ));
+        s.push_str(&format!("{},{},{},{}", st.t_s, st.dp_mmhg, st.coaptation_mm, st.prolapse_mm));
         for f in &st.chorda_forces {
             s.push_str(&format!(",{f}"));
         }

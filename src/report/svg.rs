@@ -44,10 +44,8 @@ const U_YELLOW: [u8; 3] = [0xf2, 0xc4, 0x0c];
 const U_RED: [u8; 3] = [0xd7, 0x19, 0x1c];
 
 /// Series colours of the force chart (Tableau 10), cycled.
-const PALETTE: [&str; 10] = [
-    "#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#ff9da7",
-    "#9c755f", "#bab0ac",
-];
+const PALETTE: [&str; 10] =
+    ["#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"];
 
 /// Text made safe for XML character data and attribute values.
 fn esc(s: &str) -> String {
@@ -81,11 +79,7 @@ fn c(v: Real) -> String {
 /// A quantity for a caption or tooltip: `digits` decimals, "n/a" when not
 /// finite.
 fn q(v: Real, digits: usize) -> String {
-    if v.is_finite() {
-        format!("{v:.digits$}")
-    } else {
-        "n/a".into()
-    }
+    if v.is_finite() { format!("{v:.digits$}") } else { "n/a".into() }
 }
 
 fn finite(p: Vec2) -> bool {
@@ -96,11 +90,7 @@ fn finite(p: Vec2) -> bool {
 /// above, linear in sRGB in between (as the legend's SVG gradient is).
 fn utilisation_colour(u: Real) -> String {
     let u = if u.is_nan() { 0.0 } else { u.clamp(0.0, 1.0) };
-    let (a, b, s) = if u <= 0.5 {
-        (U_GREEN, U_YELLOW, u / 0.5)
-    } else {
-        (U_YELLOW, U_RED, (u - 0.5) / 0.5)
-    };
+    let (a, b, s) = if u <= 0.5 { (U_GREEN, U_YELLOW, u / 0.5) } else { (U_YELLOW, U_RED, (u - 0.5) / 0.5) };
     let mix = |i: usize| (a[i] as Real + (b[i] as Real - a[i] as Real) * s).round() as u8;
     format!("#{:02x}{:02x}{:02x}", mix(0), mix(1), mix(2))
 }
@@ -131,11 +121,7 @@ fn nice_step(raw: Real) -> Real {
 /// Axis limits widened to round values and about five ticks between them:
 /// (low, high, step, ticks). Degenerate ranges are padded, never empty.
 fn nice_axis(min: Real, max: Real) -> (Real, Real, Real, Vec<Real>) {
-    let (mut a, mut b) = if min.is_finite() && max.is_finite() {
-        (min.min(max), min.max(max))
-    } else {
-        (0.0, 1.0)
-    };
+    let (mut a, mut b) = if min.is_finite() && max.is_finite() { (min.min(max), min.max(max)) } else { (0.0, 1.0) };
     if b - a <= 1e-12 * a.abs().max(b.abs()) {
         let pad = if a == 0.0 { 0.5 } else { 0.1 * a.abs() };
         a -= pad;
@@ -144,12 +130,8 @@ fn nice_axis(min: Real, max: Real) -> (Real, Real, Real, Vec<Real>) {
     // Divide first: b - a may overflow near the f64 limit.
     let step = nice_step(b / 5.0 - a / 5.0);
     // Rounding outward may overflow at the f64 limit: keep the data bound.
-    let lo = Some((a / step).floor() * step)
-        .filter(|v| v.is_finite())
-        .unwrap_or(a);
-    let hi = Some((b / step).ceil() * step)
-        .filter(|v| v.is_finite())
-        .unwrap_or(b);
+    let lo = Some((a / step).floor() * step).filter(|v| v.is_finite()).unwrap_or(a);
+    let hi = Some((b / step).ceil() * step).filter(|v| v.is_finite()).unwrap_or(b);
     let mut ticks = Vec::new();
     for k in 0..=100 {
         let v = lo + k as Real * step;
@@ -192,12 +174,7 @@ struct Fit {
 impl Fit {
     /// Fits `pts` (finite, mm) into the drawing box with the margin.
     fn new(pts: &[Vec2]) -> Self {
-        let (mut x0, mut x1, mut y0, mut y1) = (
-            Real::INFINITY,
-            Real::NEG_INFINITY,
-            Real::INFINITY,
-            Real::NEG_INFINITY,
-        );
+        let (mut x0, mut x1, mut y0, mut y1) = (Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY, Real::NEG_INFINITY);
         for p in pts {
             x0 = x0.min(p.x);
             x1 = x1.max(p.x);
@@ -280,19 +257,8 @@ fn overlaps(a: &[Real; 4], b: &[Real; 4]) -> bool {
 /// and chordae in network order); missing or non-finite entries are skipped.
 /// All points are fitted with a uniform scale, so the aspect ratio is true.
 pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
-    let pos = |g: u32| -> Option<Vec2> {
-        frame
-            .points
-            .get(g as usize)
-            .map(|p| p.1)
-            .filter(|p| finite(*p))
-    };
-    let pts: Vec<Vec2> = frame
-        .points
-        .iter()
-        .map(|p| p.1)
-        .filter(|p| finite(*p))
-        .collect();
+    let pos = |g: u32| -> Option<Vec2> { frame.points.get(g as usize).map(|p| p.1).filter(|p| finite(*p)) };
+    let pts: Vec<Vec2> = frame.points.iter().map(|p| p.1).filter(|p| finite(*p)).collect();
     let fit = Fit::new(&pts);
 
     let mut s = String::new();
@@ -310,10 +276,7 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
         hex(U_YELLOW),
         hex(U_RED)
     );
-    let _ = writeln!(
-        s,
-        r#"<rect x="0" y="0" width="{VALVE_W}" height="{VALVE_H}" fill="white"/>"#
-    );
+    let _ = writeln!(s, r#"<rect x="0" y="0" width="{VALVE_W}" height="{VALVE_H}" fill="white"/>"#);
     let _ = writeln!(
         s,
         r#"<text x="{}" y="30" font-size="18" font-weight="bold" text-anchor="middle">{}</text>"#,
@@ -322,10 +285,8 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
     );
 
     // Annulus: the hinge line, which prolapse is measured against.
-    let hinges = [
-        net.leaflet_nodes[0].first().and_then(|&g| pos(g)),
-        net.leaflet_nodes[1].first().and_then(|&g| pos(g)),
-    ];
+    let hinges =
+        [net.leaflet_nodes[0].first().and_then(|&g| pos(g)), net.leaflet_nodes[1].first().and_then(|&g| pos(g))];
     if let [Some(h0), Some(h1)] = hinges {
         let (a, b) = (fit.px(h0), fit.px(h1));
         let _ = writeln!(
@@ -336,15 +297,7 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
             c(b.0),
             c(b.1)
         );
-        label(
-            &mut s,
-            0.5 * (a.0 + b.0),
-            0.5 * (a.1 + b.1) - 8.0,
-            11.0,
-            "middle",
-            r##" fill="#555555""##,
-            "annulus",
-        );
+        label(&mut s, 0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1) - 8.0, 11.0, "middle", r##" fill="#555555""##, "annulus");
     }
 
     // Chorda segments, under the leaflets: grey ones first, then by rising
@@ -357,25 +310,15 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
     let mut segs: Vec<Seg> = Vec::new();
     for (k, seg) in net.segments.iter().enumerate() {
         let cs = frame.chordae.get(seg.chorda);
-        let ruptured = net.chordae.get(seg.chorda).is_some_and(|ch| ch.ruptured)
-            || cs.is_some_and(|ch| ch.ruptured);
+        let ruptured = net.chordae.get(seg.chorda).is_some_and(|ch| ch.ruptured) || cs.is_some_and(|ch| ch.ruptured);
         let active = seg.active && frame.segments.get(k).is_none_or(|fs| fs.active);
         let u = match cs {
             Some(ch) if !ch.utilisation.is_nan() => ch.utilisation,
             _ => 0.0,
         };
-        segs.push(Seg {
-            k,
-            u,
-            grey: ruptured || !active,
-        });
+        segs.push(Seg { k, u, grey: ruptured || !active });
     }
-    segs.sort_by(|a, b| {
-        (!a.grey)
-            .cmp(&!b.grey)
-            .then(a.u.total_cmp(&b.u))
-            .then(a.k.cmp(&b.k))
-    });
+    segs.sort_by(|a, b| (!a.grey).cmp(&!b.grey).then(a.u.total_cmp(&b.u)).then(a.k.cmp(&b.k)));
     let _ = writeln!(s, r#"<g stroke-linecap="round">"#);
     for sg in &segs {
         let seg = &net.segments[sg.k];
@@ -383,22 +326,10 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
             continue;
         };
         let (a, b) = (fit.px(pa), fit.px(pb));
-        let name = net
-            .chordae
-            .get(seg.chorda)
-            .map(|ch| ch.name.as_str())
-            .unwrap_or("?");
-        let force = frame
-            .segments
-            .get(sg.k)
-            .map(|fs| fs.force_n)
-            .unwrap_or(Real::NAN);
+        let name = net.chordae.get(seg.chorda).map(|ch| ch.name.as_str()).unwrap_or("?");
+        let force = frame.segments.get(sg.k).map(|fs| fs.force_n).unwrap_or(Real::NAN);
         let (stroke, width, dash, state) = if sg.grey {
-            let st = if net.chordae.get(seg.chorda).is_some_and(|ch| ch.ruptured) {
-                "ruptured"
-            } else {
-                "cut"
-            };
+            let st = if net.chordae.get(seg.chorda).is_some_and(|ch| ch.ruptured) { "ruptured" } else { "cut" };
             (GREY.to_string(), 1.6, r#" stroke-dasharray="5 4""#, st)
         } else if sg.u >= 1.0 {
             (OVER.to_string(), 5.0, "", "OVER CRITICAL")
@@ -429,15 +360,9 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
     let mut placed: Vec<[Real; 4]> = Vec::new();
 
     // Leaflets, labelled just past the free edge on their own hinge's side.
-    for (side, (colour, name)) in [(AL_COLOUR, "AL"), (PL_COLOUR, "PL")]
-        .into_iter()
-        .enumerate()
-    {
-        let chain: Vec<(Real, Real)> = net.leaflet_nodes[side]
-            .iter()
-            .filter_map(|&g| pos(g))
-            .map(|p| fit.px(p))
-            .collect();
+    for (side, (colour, name)) in [(AL_COLOUR, "AL"), (PL_COLOUR, "PL")].into_iter().enumerate() {
+        let chain: Vec<(Real, Real)> =
+            net.leaflet_nodes[side].iter().filter_map(|&g| pos(g)).map(|p| fit.px(p)).collect();
         if chain.is_empty() {
             continue;
         }
@@ -480,11 +405,7 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
 
     // Inner (branch) nodes: every node that is neither leaflet nor tip.
     let mut is_fixed_kind = vec![false; net.names.len().max(frame.points.len())];
-    for &g in net.leaflet_nodes[0]
-        .iter()
-        .chain(&net.leaflet_nodes[1])
-        .chain(&net.papillary_nodes)
-    {
+    for &g in net.leaflet_nodes[0].iter().chain(&net.leaflet_nodes[1]).chain(&net.papillary_nodes) {
         if let Some(f) = is_fixed_kind.get_mut(g as usize) {
             *f = true;
         }
@@ -523,22 +444,13 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
             esc(name)
         );
         placed.push(text_box(x, y + 22.0, 12.0, "middle", name));
-        label(
-            &mut s,
-            x,
-            y + 22.0,
-            12.0,
-            "middle",
-            r#" font-weight="bold""#,
-            name,
-        );
+        label(&mut s, x, y + 22.0, 12.0, "middle", r#" font-weight="bold""#, name);
     }
 
     // Chorda names, near the leaflet end of their leaflet-side segment where
     // the fan of chordae has spread out; slid along the segment (then off
     // it) until clear of the labels already placed.
-    let leaflet_node =
-        |g: u32| net.leaflet_nodes[0].contains(&g) || net.leaflet_nodes[1].contains(&g);
+    let leaflet_node = |g: u32| net.leaflet_nodes[0].contains(&g) || net.leaflet_nodes[1].contains(&g);
     for (ci, ch) in net.chordae.iter().enumerate() {
         let range = ch.segments.clone();
         let pick = range
@@ -553,13 +465,7 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
                     None
                 }
             })
-            .or_else(|| {
-                range
-                    .clone()
-                    .filter_map(|k| net.segments.get(k))
-                    .next()
-                    .map(|sg| (sg.b, sg.a))
-            });
+            .or_else(|| range.clone().filter_map(|k| net.segments.get(k)).next().map(|sg| (sg.b, sg.a)));
         let Some((near, far)) = pick else { continue };
         let (Some(pn), Some(pf)) = (pos(near), pos(far)) else {
             continue;
@@ -567,11 +473,9 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
         let (xn, yn) = fit.px(pn);
         let (xf, yf) = fit.px(pf);
         let at = |t: Real, dy: Real| (xn + t * (xf - xn) + 5.0, yn + t * (yf - yn) + dy);
-        let candidates = [0.0, 12.0, -12.0, 24.0].into_iter().flat_map(|dy| {
-            [0.3, 0.42, 0.54, 0.66, 0.2, 0.78]
-                .into_iter()
-                .map(move |t| (t, dy))
-        });
+        let candidates = [0.0, 12.0, -12.0, 24.0]
+            .into_iter()
+            .flat_map(|dy| [0.3, 0.42, 0.54, 0.66, 0.2, 0.78].into_iter().map(move |t| (t, dy)));
         let mut spot = at(0.3, 0.0);
         for (t, dy) in candidates {
             let (x, y) = at(t, dy);
@@ -583,11 +487,7 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
         }
         let (x, y) = spot;
         placed.push(text_box(x, y, 10.0, "start", &ch.name));
-        let u = frame
-            .chordae
-            .get(ci)
-            .map(|cs| cs.utilisation)
-            .unwrap_or(0.0);
+        let u = frame.chordae.get(ci).map(|cs| cs.utilisation).unwrap_or(0.0);
         let extra = if ch.ruptured {
             format!(r#" fill="{GREY}" font-style="italic""#)
         } else if u >= 1.0 {
@@ -622,24 +522,15 @@ pub fn valve_svg(net: &Network, frame: &Frame, title: &str) -> String {
     legend_valve(&mut s);
 
     // Caption.
-    let peak = frame
-        .chordae
-        .iter()
-        .filter(|ch| ch.force_n.is_finite())
-        .fold(
-            None::<&crate::mechanics::results::ChordaState>,
-            |best, ch| match best {
-                Some(b) if b.force_n >= ch.force_n => Some(b),
-                _ => Some(ch),
-            },
-        );
+    let peak = frame.chordae.iter().filter(|ch| ch.force_n.is_finite()).fold(
+        None::<&crate::mechanics::results::ChordaState>,
+        |best, ch| match best {
+            Some(b) if b.force_n >= ch.force_n => Some(b),
+            _ => Some(ch),
+        },
+    );
     let peak_txt = match peak {
-        Some(ch) => format!(
-            "peak {} N in {} (F/F* {})",
-            q(ch.force_n, 3),
-            ch.name,
-            q(ch.utilisation, 2)
-        ),
+        Some(ch) => format!("peak {} N in {} (F/F* {})", q(ch.force_n, 3), ch.name, q(ch.utilisation, 2)),
         None => "peak n/a".to_string(),
     };
     let caption = format!(
@@ -672,12 +563,7 @@ fn legend_valve(s: &mut String) {
     let x = VALVE_BOX[2] + 20.0;
     let mut y = 70.0;
     let _ = writeln!(s, r#"<g font-size="11">"#);
-    let _ = writeln!(
-        s,
-        r#"<text x="{}" y="{}" font-size="12" font-weight="bold">utilisation F/F*</text>"#,
-        c(x),
-        c(y)
-    );
+    let _ = writeln!(s, r#"<text x="{}" y="{}" font-size="12" font-weight="bold">utilisation F/F*</text>"#, c(x), c(y));
     y += 10.0;
     let bar_h = 150.0;
     let _ = writeln!(
@@ -715,40 +601,15 @@ fn legend_valve(s: &mut String) {
             esc(txt)
         );
     };
-    line_item(
-        s,
-        y,
-        &format!(r#"stroke="{OVER}" stroke-width="5""#),
-        "u \u{2265} 1 (over F*)",
-    );
+    line_item(s, y, &format!(r#"stroke="{OVER}" stroke-width="5""#), "u \u{2265} 1 (over F*)");
     y += 20.0;
-    line_item(
-        s,
-        y,
-        &format!(r#"stroke="{GREY}" stroke-width="1.6" stroke-dasharray="5 4""#),
-        "ruptured / cut",
-    );
+    line_item(s, y, &format!(r#"stroke="{GREY}" stroke-width="1.6" stroke-dasharray="5 4""#), "ruptured / cut");
     y += 20.0;
-    line_item(
-        s,
-        y,
-        &format!(r#"stroke="{AL_COLOUR}" stroke-width="5""#),
-        "AL leaflet",
-    );
+    line_item(s, y, &format!(r#"stroke="{AL_COLOUR}" stroke-width="5""#), "AL leaflet");
     y += 20.0;
-    line_item(
-        s,
-        y,
-        &format!(r#"stroke="{PL_COLOUR}" stroke-width="5""#),
-        "PL leaflet",
-    );
+    line_item(s, y, &format!(r#"stroke="{PL_COLOUR}" stroke-width="5""#), "PL leaflet");
     y += 20.0;
-    line_item(
-        s,
-        y,
-        r##"stroke="#555555" stroke-width="1.5" stroke-dasharray="8 5""##,
-        "annulus",
-    );
+    line_item(s, y, r##"stroke="#555555" stroke-width="1.5" stroke-dasharray="8 5""##, "annulus");
     y += 20.0;
     let _ = writeln!(
         s,
@@ -781,8 +642,18 @@ fn legend_valve(s: &mut String) {
 /// Robust by design: samples beyond the shorter of `t_s` and a series are
 /// ignored, non-finite samples are skipped (the line breaks there, isolated
 /// samples show as dots), and empty input gives empty axes with "no data".
-pub fn force_time_svg(
+pub fn force_time_svg(title: &str, t_s: &[f64], series: &[(String, Vec<f64>, Option<f64>)]) -> String {
+    line_chart_svg(title, "t [s]", "force [N]", t_s, series)
+}
+
+/// A line chart of several series against time, as [`force_time_svg`] draws
+/// it, with the axis titles given (e.g. "displacement [mm]" for the echo
+/// displacement curves d_n(t)). The optional third field of a series is a
+/// horizontal reference line (for forces: the critical force F*).
+pub fn line_chart_svg(
     title: &str,
+    x_label: &str,
+    y_label: &str,
     t_s: &[f64],
     series: &[(String, Vec<f64>, Option<f64>)],
 ) -> String {
@@ -835,10 +706,7 @@ pub fn force_time_svg(
         h = CHART_H
     );
     let _ = writeln!(s, "<title>{}</title>", esc(title));
-    let _ = writeln!(
-        s,
-        r#"<rect x="0" y="0" width="{CHART_W}" height="{CHART_H}" fill="white"/>"#
-    );
+    let _ = writeln!(s, r#"<rect x="0" y="0" width="{CHART_W}" height="{CHART_H}" fill="white"/>"#);
     let _ = writeln!(
         s,
         r#"<text x="{}" y="28" font-size="17" font-weight="bold" text-anchor="middle">{}</text>"#,
@@ -888,18 +756,20 @@ pub fn force_time_svg(
     );
     let _ = writeln!(
         s,
-        r#"<text x="{}" y="{}" font-size="13" text-anchor="middle">t [s]</text>"#,
+        r#"<text x="{}" y="{}" font-size="13" text-anchor="middle">{}</text>"#,
         c(0.5 * (bl + br)),
-        c(bb + 40.0)
+        c(bb + 40.0),
+        esc(x_label)
     );
     let (ax, ay) = (22.0, 0.5 * (bt + bb));
     let _ = writeln!(
         s,
-        r#"<text x="{}" y="{}" font-size="13" text-anchor="middle" transform="rotate(-90 {} {})">force [N]</text>"#,
+        r#"<text x="{}" y="{}" font-size="13" text-anchor="middle" transform="rotate(-90 {} {})">{}</text>"#,
         c(ax),
         c(ay),
         c(ax),
-        c(ay)
+        c(ay),
+        esc(y_label)
     );
 
     if !any {
@@ -950,12 +820,7 @@ pub fn force_time_svg(
         let mut dots = String::new();
         for r in &runs {
             if r.len() == 1 {
-                let _ = write!(
-                    dots,
-                    r#"<circle cx="{}" cy="{}" r="3" fill="{colour}"/>"#,
-                    c(r[0].0),
-                    c(r[0].1)
-                );
+                let _ = write!(dots, r#"<circle cx="{}" cy="{}" r="3" fill="{colour}"/>"#, c(r[0].0), c(r[0].1));
                 continue;
             }
             for (k, (x, y)) in r.iter().enumerate() {
@@ -1000,10 +865,7 @@ pub fn force_time_svg(
             );
             y += row;
         }
-        if series
-            .iter()
-            .any(|(_, _, cr)| cr.is_some_and(|v| v.is_finite()))
-        {
+        if series.iter().any(|(_, _, cr)| cr.is_some_and(|v| v.is_finite())) {
             y += 6.0;
             let _ = writeln!(
                 s,
@@ -1065,9 +927,7 @@ state = "ruptured"
         for (i, _) in t.match_indices('&') {
             let rest = &t[i..];
             assert!(
-                ["&amp;", "&lt;", "&gt;", "&quot;", "&apos;"]
-                    .iter()
-                    .any(|e| rest.starts_with(e)),
+                ["&amp;", "&lt;", "&gt;", "&quot;", "&apos;"].iter().any(|e| rest.starts_with(e)),
                 "raw & at {i}: {}",
                 &rest[..rest.len().min(20)]
             );
@@ -1090,10 +950,7 @@ state = "ruptured"
             rest = text;
         }
         assert!(stack.is_empty(), "unclosed tags: {stack:?}");
-        assert!(
-            !t.contains("NaN") && !t.contains("inf\""),
-            "non-finite number"
-        );
+        assert!(!t.contains("NaN") && !t.contains("inf\""), "non-finite number");
     }
 
     #[test]
@@ -1170,28 +1027,8 @@ state = "ruptured"
     fn force_chart_cases() {
         let t: Vec<f64> = (0..11).map(|k| 0.08 * k as f64).collect();
         let series = vec![
-            (
-                "A-basal".to_string(),
-                t.iter().map(|t| 2.0 * t).collect::<Vec<_>>(),
-                Some(1.2),
-            ),
-            (
-                "P<marg>&".to_string(),
-                vec![
-                    0.1,
-                    f64::NAN,
-                    0.3,
-                    0.4,
-                    f64::INFINITY,
-                    0.2,
-                    0.1,
-                    0.0,
-                    0.0,
-                    0.0,
-                    0.5,
-                ],
-                None,
-            ),
+            ("A-basal".to_string(), t.iter().map(|t| 2.0 * t).collect::<Vec<_>>(), Some(1.2)),
+            ("P<marg>&".to_string(), vec![0.1, f64::NAN, 0.3, 0.4, f64::INFINITY, 0.2, 0.1, 0.0, 0.0, 0.0, 0.5], None),
         ];
         let svg = force_time_svg("forces", &t, &series);
         assert_well_formed(&svg);
@@ -1213,15 +1050,9 @@ state = "ruptured"
         assert_well_formed(&force_time_svg("nan", &t, &nan));
         let short = vec![("s".to_string(), vec![1.0, 2.0], None)];
         assert_well_formed(&force_time_svg("short", &t, &short));
-        let huge = vec![(
-            "h".to_string(),
-            vec![-f64::MAX, f64::MAX, 0.0],
-            Some(f64::MAX),
-        )];
+        let huge = vec![("h".to_string(), vec![-f64::MAX, f64::MAX, 0.0], Some(f64::MAX))];
         assert_well_formed(&force_time_svg("huge", &[0.0, 1.0, 2.0], &huge));
-        let many: Vec<_> = (0..40)
-            .map(|i| (format!("c{i}"), vec![i as f64; 11], Some(50.0)))
-            .collect();
+        let many: Vec<_> = (0..40).map(|i| (format!("c{i}"), vec![i as f64; 11], Some(50.0))).collect();
         assert_well_formed(&force_time_svg("many", &t, &many));
         let t_nan = vec![f64::NAN, 0.1, 0.2];
         let s3 = vec![("q".to_string(), vec![1.0, 2.0, 3.0], None)];

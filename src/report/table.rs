@@ -5,13 +5,7 @@ use crate::mechanics::results::{Frame, Summary};
 use std::fmt::Write;
 
 /// The per-chorda table of one frame, with a header line.
-pub fn simulate_table(
-    case: &str,
-    mode: &str,
-    rep: &SolveReport,
-    frame: &Frame,
-    summary: &Summary,
-) -> String {
+pub fn simulate_table(case: &str, mode: &str, rep: &SolveReport, frame: &Frame, summary: &Summary) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,

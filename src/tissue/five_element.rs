@@ -59,15 +59,7 @@ impl Params {
             Params::Table1 => {
                 let p = table1::params_at(e);
                 let s = |col: &[Real; 6]| slope(col, e);
-                (
-                    [p.e1, p.eta1, p.e2, p.eta2],
-                    [
-                        s(&table1::E1),
-                        s(&table1::ETA1),
-                        s(&table1::E2),
-                        s(&table1::ETA2),
-                    ],
-                )
+                ([p.e1, p.eta1, p.e2, p.eta2], [s(&table1::E1), s(&table1::ETA1), s(&table1::E2), s(&table1::ETA2)])
             }
         }
     }
@@ -91,15 +83,7 @@ fn slope(col: &[Real; 6], e: Real) -> Real {
 }
 
 /// One arm over a step: returns (F_end, dF/de1).
-fn arm(
-    f0: Real,
-    e_mod: Real,
-    eta: Real,
-    de_mod: Real,
-    deta: Real,
-    r: Real,
-    h: Real,
-) -> (Real, Real) {
+fn arm(f0: Real, e_mod: Real, eta: Real, de_mod: Real, deta: Real, r: Real, h: Real) -> (Real, Real) {
     if e_mod <= 0.0 || eta <= 0.0 {
         return (0.0, 0.0);
     }
@@ -114,9 +98,8 @@ fn arm(
 }
 
 /// One step of the law: the segment is at elongation `e_raw = l - l0` at
-/// the end of a step of `h` seconds that started in `state`. A slack
-/// segment (e_raw < 0) carries nothing while its arms relax; a taut one
-/// carries max(0, F_p + F_1 + F_2).
+/// the end of a step of `h` seconds that started in `state`; it carries
+/// max(0, F_p(e) + F_1 + F_2) with e = max(0, e_raw).
 pub fn step(params: &Params, state: &ArmState, e_raw: Real, h: Real) -> StepForce {
     let e1 = e_raw.max(0.0);
     let r = (e1 - state.e0) / h;
@@ -127,25 +110,21 @@ pub fn step(params: &Params, state: &ArmState, e_raw: Real, h: Real) -> StepForc
     let (fp, kp) = params.parallel(e1);
     let dissipated = 0.5
         * h
-        * ((state.f1 * state.f1 + f1 * f1) / v[1].max(1e-300)
-            + (state.f2 * state.f2 + f2 * f2) / v[3].max(1e-300));
+        * ((state.f1 * state.f1 + f1 * f1) / v[1].max(1e-300) + (state.f2 * state.f2 + f2 * f2) / v[3].max(1e-300));
+    // F = max(0, F_p(e) + F_1 + F_2) with e = max(0, l - l0), as model.md
+    // writes the law: while slack (e = 0) the arms relax, and the force is
+    // what is left of them, never negative. At exactly zero force the taut
+    // tangent is kept (as the static law does at e = 0), so that Newton can
+    // leave the kink; while slack the force does not depend on l.
     let total = fp + f1 + f2;
-    // At exactly zero force the taut tangent is kept (as the static law
-    // does at e = 0), so that Newton can leave the kink.
-    let (force, tangent) = if e_raw < 0.0 || total < 0.0 {
+    let (force, tangent) = if total < 0.0 {
         (0.0, 0.0)
+    } else if e_raw < 0.0 {
+        (total, 0.0)
     } else {
         (total, kp + df1 + df2)
     };
-    // A slack segment's elongation does not grow: its tangent is zero.
-    let tangent = if e_raw < 0.0 { 0.0 } else { tangent };
-    StepForce {
-        force,
-        tangent,
-        f1,
-        f2,
-        dissipated,
-    }
+    StepForce { force, tangent, f1, f2, dissipated }
 }
 
 #[cfg(test)]
@@ -153,13 +132,7 @@ mod tests {
     use super::*;
 
     fn constant() -> Params {
-        Params::Constant(FiveParams {
-            ep: 0.92,
-            e1: 0.31,
-            e2: 0.28,
-            eta1: 32.2,
-            eta2: 1.84,
-        })
+        Params::Constant(FiveParams { ep: 0.92, e1: 0.31, e2: 0.28, eta1: 32.2, eta2: 1.84 })
     }
 
     /// Relaxation: a step elongation e held constant gives
@@ -172,30 +145,16 @@ mod tests {
         // Ramp to e in one tiny step: arms start at ~E_i e.
         let mut s = ArmState::default();
         let f = step(&p, &s, e, h0);
-        s = ArmState {
-            e0: e,
-            f1: f.f1,
-            f2: f.f2,
-        };
+        s = ArmState { e0: e, f1: f.f1, f2: f.f2 };
         let mut t = 0.0;
         let h = 0.01;
         for _ in 0..500 {
             let f = step(&p, &s, e, h);
-            s = ArmState {
-                e0: e,
-                f1: f.f1,
-                f2: f.f2,
-            };
+            s = ArmState { e0: e, f1: f.f1, f2: f.f2 };
             t += h;
-            let exact = 0.92 * e
-                + 0.31 * e * (-t / (32.2 / 0.31)).exp()
-                + 0.28 * e * (-t / (1.84 / 0.28)).exp();
+            let exact = 0.92 * e + 0.31 * e * (-t / (32.2 / 0.31)).exp() + 0.28 * e * (-t / (1.84 / 0.28)).exp();
             // The ramp of 1e-6 s shifts the start by h0/2.
-            assert!(
-                (f.force - exact).abs() < 1e-6,
-                "t {t}: {} vs {exact}",
-                f.force
-            );
+            assert!((f.force - exact).abs() < 1e-6, "t {t}: {} vs {exact}", f.force);
         }
     }
 
@@ -207,34 +166,15 @@ mod tests {
     #[test]
     fn creep_matches_closed_form() {
         let (ep, e1, e2, eta1, eta2) = (0.92, 0.31, 0.28, 32.2, 1.84);
-        let p = Params::Constant(FiveParams {
-            ep,
-            e1,
-            e2,
-            eta1,
-            eta2,
-        });
+        let p = Params::Constant(FiveParams { ep, e1, e2, eta1, eta2 });
         let (a1, a2) = (e1 / eta1, e2 / eta2);
         // N(s) = (ep + e1 + e2) s² + (ep (a1 + a2) + e1 a2 + e2 a1) s + ep a1 a2.
-        let (qa, qb, qc) = (
-            ep + e1 + e2,
-            ep * (a1 + a2) + e1 * a2 + e2 * a1,
-            ep * a1 * a2,
-        );
+        let (qa, qb, qc) = (ep + e1 + e2, ep * (a1 + a2) + e1 * a2 + e2 * a1, ep * a1 * a2);
         let disc = (qb * qb - 4.0 * qa * qc).sqrt();
         let roots = [(-qb + disc) / (2.0 * qa), (-qb - disc) / (2.0 * qa)];
         let residue = |s: f64| (s + a1) * (s + a2) / (s * (2.0 * qa * s + qb));
-        let j = |t: f64| {
-            1.0 / ep
-                + roots
-                    .iter()
-                    .map(|&r| residue(r) * (r * t).exp())
-                    .sum::<f64>()
-        };
-        assert!(
-            (j(0.0) - 1.0 / (ep + e1 + e2)).abs() < 1e-12,
-            "J(0) is the instantaneous compliance"
-        );
+        let j = |t: f64| 1.0 / ep + roots.iter().map(|&r| residue(r) * (r * t).exp()).sum::<f64>();
+        assert!((j(0.0) - 1.0 / (ep + e1 + e2)).abs() < 1e-12, "J(0) is the instantaneous compliance");
         let f0 = 0.8;
         let mut s = ArmState::default();
         let h = 0.01;
@@ -252,11 +192,7 @@ mod tests {
                 }
             }
             let f = step(&p, &s, e, hh);
-            s = ArmState {
-                e0: e,
-                f1: f.f1,
-                f2: f.f2,
-            };
+            s = ArmState { e0: e, f1: f.f1, f2: f.f2 };
             t += hh;
             let exact = f0 * j(t);
             assert!((e - exact).abs() < 2e-5 * exact, "t {t}: {e} vs {exact}");
@@ -266,21 +202,12 @@ mod tests {
     #[test]
     fn tangent_matches_finite_difference() {
         for params in [constant(), Params::Table1] {
-            let s = ArmState {
-                e0: 1.65,
-                f1: 0.4,
-                f2: 0.2,
-            };
+            let s = ArmState { e0: 1.65, f1: 0.4, f2: 0.2 };
             for &e in &[0.3, 1.2, 1.9, 2.6, 4.5, 7.0] {
                 let h = 1e-7;
-                let fd = (step(&params, &s, e + h, 0.001).force
-                    - step(&params, &s, e - h, 0.001).force)
-                    / (2.0 * h);
+                let fd = (step(&params, &s, e + h, 0.001).force - step(&params, &s, e - h, 0.001).force) / (2.0 * h);
                 let an = step(&params, &s, e, 0.001).tangent;
-                assert!(
-                    (fd - an).abs() < 1e-5 * an.abs().max(1.0),
-                    "e {e}: fd {fd} an {an}"
-                );
+                assert!((fd - an).abs() < 1e-5 * an.abs().max(1.0), "e {e}: fd {fd} an {an}");
             }
         }
     }
@@ -288,26 +215,14 @@ mod tests {
     #[test]
     fn never_negative_and_slack_relaxes() {
         let p = Params::Table1;
-        let s = ArmState {
-            e0: 2.0,
-            f1: 0.8,
-            f2: 0.5,
-        };
+        let s = ArmState { e0: 2.0, f1: 0.8, f2: 0.5 };
         // Fast shortening: arms go negative, the total is clamped at zero.
         let f = step(&p, &s, 0.1, 0.001);
         assert!(f.force >= 0.0);
-        // Slack: nothing carried, arms relax toward zero.
-        let f = step(
-            &p,
-            &ArmState {
-                e0: 0.0,
-                f1: 0.8,
-                f2: 0.5,
-            },
-            -0.5,
-            0.1,
-        );
-        assert_eq!(f.force, 0.0);
+        // Slack: the arms relax toward zero and the force is what is left
+        // of them; the length no longer matters.
+        let f = step(&p, &ArmState { e0: 0.0, f1: 0.8, f2: 0.5 }, -0.5, 0.1);
+        assert!((f.force - (f.f1 + f.f2)).abs() < 1e-15 && f.tangent == 0.0);
         assert!(f.f1 < 0.8 && f.f2 < 0.5 && f.f1 > 0.0);
         assert!(f.dissipated > 0.0);
     }

@@ -18,11 +18,7 @@ pub struct Suture {
 
 impl Default for Suture {
     fn default() -> Self {
-        Self {
-            diameter_mm: 0.3,
-            modulus_mpa: 100.0,
-            limit_n: 30.0,
-        }
+        Self { diameter_mm: 0.3, modulus_mpa: 100.0, limit_n: 30.0 }
     }
 }
 

@@ -137,8 +137,7 @@ mod tests {
         // The derivative of the integral is the integrand (central difference).
         for &e in &[0.3, 1.0, 1.7, 3.2, 5.9, 6.5] {
             let h = 1e-6;
-            let d = (integrate(&INSTANTANEOUS, e + h).0 - integrate(&INSTANTANEOUS, e - h).0)
-                / (2.0 * h);
+            let d = (integrate(&INSTANTANEOUS, e + h).0 - integrate(&INSTANTANEOUS, e - h).0) / (2.0 * h);
             assert!((d - integrate(&INSTANTANEOUS, e).1).abs() < 1e-6, "e = {e}");
         }
     }

@@ -12,10 +12,7 @@ pub fn bin() -> PathBuf {
 
 /// Runs the binary with `args`.
 pub fn run(args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .output()
-        .expect("run chordplan")
+    Command::new(bin()).args(args).output().expect("run chordplan")
 }
 
 /// A fresh scratch folder under the target dir.

@@ -1,0 +1,221 @@
+//! The cardiac cycle: the five-element law over time on moving tracks,
+//! second-order accuracy in dt, energy, rupture cascades, and the CLI.
+
+mod common;
+
+use chordplan::case;
+use chordplan::mechanics::Status;
+use chordplan::mechanics::cycle::{self, CycleSettings};
+use chordplan::mechanics::network::Mode;
+use common::*;
+
+/// One chorda from a papillary tip moving on a periodic track to a fixed
+/// leaflet node, with the law given (`five_element = {...}` or linear).
+fn moving_pm_case(law: &str) -> String {
+    format!(
+        r#"
+format = 1
+name = "moving-pm"
+[slice]
+period_s = 0.96
+[leaflet.AL]
+points_mm = [[-14.0, 0.0], [-4.0, -4.0], [3.0, -9.0]]
+[leaflet.PL]
+points_mm = [[15.0, 0.0], [9.0, -5.0], [5.0, -9.0]]
+[papillary]
+PMA = [-3.0, -27.0]
+PMP = [7.0, -27.0]
+[[chorda]]
+name = "C"
+kind = "marginal"
+segments = [["PMA", "AL:10"]]
+cross_section_mm2 = 0.8
+{law}
+[motion.track.PMA]
+t_s = [0.0, 0.24, 0.48, 0.72]
+xy_mm = [[-3.0, -27.0], [-3.4, -28.6], [-3.2, -27.9], [-2.9, -26.6]]
+"#
+    )
+}
+
+fn force_at(res: &cycle::CycleResult, t: f64) -> f64 {
+    let s = res.steps.iter().find(|s| (s.t_s - t).abs() < 1e-9).unwrap_or_else(|| panic!("no step at {t}"));
+    s.chorda_forces[0]
+}
+
+/// Halving dt shrinks the error about fourfold: the exact exponential arm
+/// update with the elongation linear within a step is second order.
+#[test]
+fn halving_dt_shrinks_the_error_fourfold() {
+    for law in [
+        "law = \"five_element\"\nfive_element = { ep = 0.92, e1 = 0.31, e2 = 0.28, eta1 = 0.5, eta2 = 0.05 }",
+        "law = \"table1\"",
+    ] {
+        let c = case_from(&moving_pm_case(law));
+        let run = |dt: f64| cycle::run(&c, Mode::Kinematic, &CycleSettings { dt_s: dt, every: 1 }).unwrap();
+        let reference = run(0.25e-3);
+        assert_eq!(reference.report.status, Status::Converged);
+        let mut errs = Vec::new();
+        for dt in [16e-3, 8e-3, 4e-3] {
+            let r = run(dt);
+            // Largest error over the times all runs share.
+            let e = [0.16, 0.32, 0.48, 0.64, 0.8]
+                .iter()
+                .map(|&t| (force_at(&r, t) - force_at(&reference, t)).abs())
+                .fold(0.0, f64::max);
+            errs.push(e);
+        }
+        let peak = reference.steps.iter().map(|s| s.chorda_forces[0]).fold(0.0, f64::max);
+        assert!(peak > 0.3, "the chorda is loaded: {peak}");
+        if law.contains("five_element") {
+            for w in errs.windows(2) {
+                let ratio = w[0] / w[1];
+                assert!((3.0..5.5).contains(&ratio), "{law}: errors {errs:?}, ratio {ratio}");
+            }
+        } else {
+            // Table 1's parameters are piecewise linear in the elongation;
+            // the steps that cross a row (or the slack kink) are only first
+            // order locally, so the ratio is not clean, but the error is
+            // small and shrinks.
+            assert!(errs[2] < errs[0] && errs[2] < 1e-4 * peak, "{law}: errors {errs:?}");
+        }
+    }
+}
+
+#[test]
+fn dissipation_is_non_negative_and_zero_for_elastic_laws() {
+    let c = case_from(&moving_pm_case("law = \"linear\"\nstiffness_n_per_mm = 1.5"));
+    let r = cycle::run(&c, Mode::Kinematic, &CycleSettings::default()).unwrap();
+    assert_eq!(r.report.status, Status::Converged);
+    assert_eq!(r.energy.dissipated_mj, 0.0);
+    let c = case_from(&moving_pm_case("law = \"table1\""));
+    let r = cycle::run(&c, Mode::Kinematic, &CycleSettings::default()).unwrap();
+    assert!(r.energy.dissipated_mj > 0.0);
+    // On the intact valve over a cycle the pressure's work is what the
+    // dashpots dissipate (the annulus is fixed and the state nearly returns).
+    let c = case::load(&problems().join("intact.toml")).unwrap();
+    let r = cycle::run(&c, Mode::Mechanical, &CycleSettings::default()).unwrap();
+    assert_eq!(r.report.status, Status::Converged);
+    let (w, d) = (r.energy.work_pressure_mj, r.energy.dissipated_mj);
+    assert!(d > 0.0 && (w - d).abs() < 0.05 * d, "work {w} dissipated {d}");
+}
+
+#[test]
+fn frames_cover_the_whole_period() {
+    let c = case::load(&problems().join("intact.toml")).unwrap();
+    let r = cycle::run(&c, Mode::Mechanical, &CycleSettings { dt_s: 1e-3, every: 10 }).unwrap();
+    assert_eq!(r.report.status, Status::Converged);
+    assert_eq!(r.steps.len(), 911);
+    assert_eq!(r.frames.first().unwrap().t_s, 0.0);
+    assert!((r.frames.last().unwrap().t_s - 0.91).abs() < 1e-12);
+    assert_eq!(r.frames.len(), 92);
+    // At t = 0 every chorda is at zero stress.
+    assert!(r.steps[0].chorda_forces.iter().all(|f| *f < 1e-12));
+}
+
+/// problems/cascade-disease.toml: at 150 mmHg with disease-level strength
+/// one marginal chorda ruptures and its load breaks the next one; the run
+/// goes on to the end of the period.
+#[test]
+fn rupture_cascade_on_a_problem() {
+    let c = case::load(&problems().join("cascade-disease.toml")).unwrap();
+    let r = cycle::run(&c, Mode::Mechanical, &CycleSettings::default()).unwrap();
+    assert_eq!(r.report.status, Status::Converged, "{:?}", r.report);
+    assert!(r.events.len() >= 2, "{:?}", r.events);
+    for w in r.events.windows(2) {
+        assert!(w[1].t_s >= w[0].t_s);
+    }
+    for e in &r.events {
+        assert!(e.force_n > e.critical_n);
+        let k = r.net.chordae.iter().position(|ch| ch.name == e.chorda).unwrap();
+        assert!(r.net.chordae[k].ruptured);
+        // From then on it carries nothing.
+        assert!(r.steps.iter().filter(|s| s.t_s > e.t_s).all(|s| s.chorda_forces[k] == 0.0));
+    }
+    assert!((r.steps.last().unwrap().t_s - c.slice.period_s).abs() < 1e-12);
+}
+
+#[test]
+fn cycle_from_the_cli() {
+    let dir = scratch("cycle_cli");
+    let case = problems().join("cascade-disease.toml");
+    let o = run(&[
+        "simulate",
+        case.to_str().unwrap(),
+        "--cycle",
+        "--every",
+        "100",
+        "--json",
+        "-",
+        "--csv",
+        dir.to_str().unwrap(),
+        "--svg",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["status"], "converged");
+    assert!(v["events"].as_array().unwrap().len() >= 2);
+    assert!(v["summary"]["dissipated_mj"].as_f64().unwrap() > 0.0);
+    assert!(v["frames"].as_array().unwrap().len() >= 10);
+    let csv = std::fs::read_to_string(dir.join("cascade-disease-forces.csv")).unwrap();
+    assert!(csv.starts_with("t_s,dp_mmhg,") && csv.lines().count() == 912);
+    assert!(std::fs::read_to_string(dir.join("cascade-disease-forces.svg")).unwrap().contains("</svg>"));
+    assert!(dir.join("cascade-disease-peak.svg").exists());
+    // The echo case in the kinematic mode.
+    let echo = problems().join("echo-healthy.toml");
+    let o =
+        run(&["simulate", echo.to_str().unwrap(), "--mode", "kinematic", "--cycle", "--json", "-", "--every", "70"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn unavailable_pressure_model_is_an_input_error() {
+    let dir = scratch("cycle_model");
+    let text = std::fs::read_to_string(problems().join("intact.toml"))
+        .unwrap()
+        .replace("peak_mmhg = 110.0", "peak_mmhg = 110.0\nmodel = \"korakianitis-shi\"");
+    let p = dir.join("ks.toml");
+    std::fs::write(&p, text).unwrap();
+    let o = run(&["simulate", p.to_str().unwrap(), "--cycle", "--json", dir.join("out.json").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("korakianitis-shi"));
+    assert!(!dir.join("out.json").exists());
+}
+
+#[test]
+fn motion_command_analyses_echo_frames() {
+    let dir = scratch("motion");
+    let frames = problems().join("frames/echo-healthy.csv");
+    let o = run(&[
+        "motion",
+        frames.to_str().unwrap(),
+        "--json",
+        "-",
+        "--csv",
+        dir.to_str().unwrap(),
+        "--svg",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["times_s"].as_array().unwrap().len(), 13);
+    let nodes = v["nodes"].as_array().unwrap();
+    assert_eq!(nodes.len(), 20);
+    let al10 = nodes.iter().find(|n| n["point"] == "AL:10").unwrap();
+    assert_eq!(al10["fit"]["status"], "fitted");
+    assert!(al10["displacement_mm"][0].as_f64().unwrap().abs() < 1e-12);
+    assert!(
+        dir.join("displacement.csv").exists()
+            && dir.join("relative.csv").exists()
+            && dir.join("displacement.svg").exists()
+    );
+    // A malformed frames file names its row.
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, "t_s,point,x_mm,y_mm\n0.0,AL:0,-14,0\n0.0,AL:1,-12,-1\n0.07,AL:0,-14,0\n0.07,AL:1,nan,-1\n")
+        .unwrap();
+    let o = run(&["motion", bad.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.csv:5"), "{err}");
+}
