@@ -60,6 +60,27 @@ enum Command {
         #[arg(long, value_name = "DIR", requires = "cycle")]
         csv: Option<PathBuf>,
     },
+    /// Rank neochordae plans from the case's [plan] section.
+    Plan {
+        /// The case file (TOML) with a [plan] section.
+        case: PathBuf,
+        /// Write the plans as JSON to FILE (`-` for stdout).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+        /// Draw the best plan's valve as SVG to FILE.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+        /// Plans to report (default: plan.top).
+        #[arg(long, value_name = "N")]
+        top: Option<usize>,
+        /// Re-check the top plans over a full viscoelastic cycle (a rupture
+        /// makes a plan infeasible).
+        #[arg(long)]
+        cycle: bool,
+    },
     /// Analyse digitised echo frames (paper section 2): displacement curves,
     /// tracks relative to the hinge, and their fit y = b exp(a x).
     Motion {
@@ -143,6 +164,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             let o = simulate::static_solve(&c, mode);
             report_outcome(&c, &o, out.as_deref(), svg.as_deref())
+        }
+        Command::Plan { case, json: out, svg, threads, top, cycle } => {
+            let c = load(&case)?;
+            run_plan(&c, out.as_deref(), svg.as_deref(), threads, top, cycle)
         }
         Command::Motion { frames, json: out, csv, svg } => {
             run_motion(&frames, out.as_deref(), csv.as_deref(), svg.as_deref())
@@ -406,4 +431,78 @@ fn run_motion(path: &Path, out: Option<&Path>, csv: Option<&Path>, svg_dir: Opti
         print!("{s}");
     }
     Ok(ExitCode::SUCCESS)
+}
+
+fn run_plan(
+    c: &Case,
+    out: Option<&Path>,
+    svg_file: Option<&Path>,
+    threads: Option<usize>,
+    top: Option<usize>,
+    cycle: bool,
+) -> Result<ExitCode> {
+    use chordplan::planner::{self, PlanSettings, search::PlanError};
+    use std::io::IsTerminal;
+    if threads == Some(0) {
+        return Err(InvalidInput("--threads must be at least 1".into()).into());
+    }
+    let settings = PlanSettings { threads, top, cycle, progress: std::io::stderr().is_terminal() };
+    let res = match planner::plan(c, &settings) {
+        Ok(r) => r,
+        Err(e @ PlanError::NoPlan(_)) => return Err(InvalidInput(e.to_string()).into()),
+        Err(e) => return Err(e.into()),
+    };
+    let doc = json::plan_doc(c, &res);
+    if let Some(p) = out {
+        emit(p, &doc)?;
+    }
+    if let (Some(p), Some(best)) = (svg_file, res.plans.first()) {
+        let pc = planner::search::apply_layout(c, &best.layout);
+        let o = simulate::static_solve(&pc, Mode::Mechanical);
+        if let Some(f) = o.frames.first() {
+            let title = format!("{}: plan 1 ({})", c.name, best.layout.describe(c));
+            report::write_output(p, svg::valve_svg(&o.net, f, &title).as_bytes())
+                .with_context(|| format!("writing {}", p.display()))?;
+        }
+    }
+    if out.is_none_or(|p| p.as_os_str() != "-") {
+        print!("{}", plan_text(c, &res));
+    }
+    Ok(if res.plans.first().is_some_and(|p| p.metrics.feasible) { ExitCode::SUCCESS } else { ExitCode::from(1) })
+}
+
+fn plan_text(c: &Case, res: &chordplan::planner::PlanResult) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "case {}: {} layouts, {} solves in {:.2} s",
+        c.name, res.layouts_evaluated, res.solves, res.elapsed_s
+    );
+    let _ = writeln!(
+        s,
+        "{:>4} {:<44} {:>9} {:<10} {:>7} {:>6} {:>7} {:>15}  {}",
+        "rank", "layout", "peak [N]", "where", "max u", "cv", "coapt", "window [mm]", "feasible"
+    );
+    for r in &res.plans {
+        let m = &r.metrics;
+        let w = match r.window {
+            Some((a, b)) => format!("{a:.2}..{b:.2}"),
+            None => "-".into(),
+        };
+        let _ = writeln!(
+            s,
+            "{:>4} {:<44} {:>9.4} {:<10} {:>7.4} {:>6.3} {:>7.2} {:>15}  {}",
+            r.rank,
+            r.layout.describe(c),
+            m.peak_force_n,
+            m.peak_chorda,
+            m.max_utilisation,
+            m.cv,
+            m.coaptation_mm,
+            w,
+            if m.feasible { "yes".to_string() } else { format!("no: {}", m.violations.join("; ")) }
+        );
+    }
+    s
 }

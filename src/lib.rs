@@ -18,6 +18,7 @@ pub mod case;
 pub mod circulation;
 pub mod geometry;
 pub mod mechanics;
+pub mod planner;
 pub mod report;
 
 pub mod tissue;

@@ -463,3 +463,97 @@ pub fn cycle_csv(res: &crate::mechanics::cycle::CycleResult) -> String {
     }
     s
 }
+
+/// A neochord of a plan.
+#[derive(Serialize)]
+pub struct NeoJson {
+    pub anchor: String,
+    pub attach: String,
+    pub length_mm: Real,
+}
+
+/// One plan.
+#[derive(Serialize)]
+pub struct PlanJson {
+    pub rank: usize,
+    pub feasible: bool,
+    pub neochordae: Vec<NeoJson>,
+    pub cut: Vec<String>,
+    pub peak_force_n: Real,
+    pub peak_chorda: String,
+    pub max_utilisation: Real,
+    pub cv: Real,
+    pub coaptation_mm: Real,
+    pub prolapse_mm: Real,
+    /// One neochord: [lo, hi] of its length; several: [-m, +m], the common
+    /// margin around the chosen lengths; null when infeasible.
+    pub length_window_mm: Option<[Real; 2]>,
+    /// Extension: the objective's value.
+    pub objective_value: Real,
+    /// Extension: on the Pareto front (objective = "pareto").
+    pub pareto: bool,
+    /// Extension: what an infeasible plan violates.
+    pub violations: Vec<String>,
+    /// Extension: solver status of the plan's evaluation.
+    pub status: String,
+}
+
+/// The `plan` document.
+#[derive(Serialize)]
+pub struct PlanDocJson {
+    pub case: String,
+    /// Extension: the objective ranked by.
+    pub objective: String,
+    pub layouts_evaluated: usize,
+    /// Extension: mechanical solves done.
+    pub solves: usize,
+    pub elapsed_s: Real,
+    pub plans: Vec<PlanJson>,
+}
+
+/// A plan as JSON.
+pub fn plan_json(case: &Case, r: &crate::planner::Ranked) -> PlanJson {
+    let m = &r.metrics;
+    PlanJson {
+        rank: r.rank,
+        feasible: m.feasible,
+        neochordae: r
+            .layout
+            .neos
+            .iter()
+            .map(|n| NeoJson {
+                anchor: case.papillary[n.anchor].name.clone(),
+                attach: format!("{}:{}", n.attach.0.as_str(), n.attach.1),
+                length_mm: n.length_mm,
+            })
+            .collect(),
+        cut: r.layout.cuts.iter().map(|c| crate::planner::layout::cut_name(case, c)).collect(),
+        peak_force_n: m.peak_force_n,
+        peak_chorda: m.peak_chorda.clone(),
+        max_utilisation: m.max_utilisation,
+        cv: m.cv,
+        coaptation_mm: m.coaptation_mm,
+        prolapse_mm: m.prolapse_mm,
+        length_window_mm: r.window.map(|(a, b)| [a, b]),
+        objective_value: r.objective,
+        pareto: r.pareto,
+        violations: m.violations.clone(),
+        status: m.status.as_str().to_string(),
+    }
+}
+
+/// The whole `plan` document.
+pub fn plan_doc(case: &Case, res: &crate::planner::PlanResult) -> PlanDocJson {
+    let objective = case.plan.as_ref().map(|p| p.objective).unwrap_or_default();
+    PlanDocJson {
+        case: case.name.clone(),
+        objective: serde_json::to_value(objective)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default(),
+        layouts_evaluated: res.layouts_evaluated,
+        solves: res.solves,
+        elapsed_s: res.elapsed_s,
+        plans: res.plans.iter().map(|r| plan_json(case, r)).collect(),
+    }
+}

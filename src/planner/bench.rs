@@ -1,0 +1,1 @@
+//! `bench`: the regression record of optimum results.

@@ -1,0 +1,1 @@
+//! `compare`: given layouts evaluated side by side on one case.

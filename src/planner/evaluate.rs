@@ -1,0 +1,306 @@
+//! The inner model of the planner: the mechanical solve at peak systolic
+//! pressure of the case with a layout's neochordae and cuts, read off as
+//! objectives, limits and violations. The model knows nothing of the
+//! optimiser: [`Evaluator::eval`] maps lengths to [`Metrics`].
+
+use super::layout::{Layout, cut_name};
+use crate::case::{Case, ChordaKind, Objective, Plan, TissueLimits};
+use crate::mechanics::network::{Mode, Network, Workspace};
+use crate::mechanics::{Status, mechanical, results};
+use crate::tissue::{Suture, TissueState, critical_force};
+use crate::{MMHG_TO_N_PER_MM2, Real, Vec2};
+
+/// Numbers of one evaluated layout at given lengths.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metrics {
+    /// Status of the solve.
+    pub status: Status,
+    /// Residual of the solve, N.
+    pub residual_n: Real,
+    /// Largest chorda force (native or neo), N.
+    pub peak_force_n: Real,
+    /// The chorda that carries it.
+    pub peak_chorda: String,
+    /// Largest F/F* (F* from `tissue_limits`; the suture limit for neochordae).
+    pub max_utilisation: Real,
+    /// cv of the loaded chordae's forces.
+    pub cv: Real,
+    /// Coaptation length, mm.
+    pub coaptation_mm: Real,
+    /// Prolapse, mm.
+    pub prolapse_mm: Real,
+    /// Every constraint met and the solve converged.
+    pub feasible: bool,
+    /// What is violated, in words.
+    pub violations: Vec<String>,
+    /// Sum of relative violations (0 when feasible).
+    pub violation: Real,
+}
+
+impl Metrics {
+    /// The value of `objective` (lower is better); `pareto` ranks by peak.
+    pub fn objective(&self, plan: &Plan) -> Real {
+        match plan.objective {
+            Objective::Peak | Objective::Pareto => self.peak_force_n,
+            Objective::Utilisation => self.max_utilisation,
+            Objective::Uniform => self.cv,
+            Objective::Weighted => plan.weights.0 * self.peak_force_n + plan.weights.1 * self.cv,
+        }
+    }
+
+    /// The objective with a penalty for violations, for the optimiser:
+    /// infeasible points are worse than any feasible one nearby.
+    pub fn penalised(&self, plan: &Plan) -> Real {
+        if !self.status.is_converged() {
+            return 1e6;
+        }
+        self.objective(plan) + 100.0 * self.violation
+    }
+
+    fn failed(status: Status, residual_n: Real) -> Self {
+        let why = format!("solve {}: {}", status.as_str(), status.detail());
+        Metrics {
+            status,
+            residual_n,
+            peak_force_n: Real::NAN,
+            peak_chorda: String::new(),
+            max_utilisation: Real::NAN,
+            cv: Real::NAN,
+            coaptation_mm: Real::NAN,
+            prolapse_mm: Real::NAN,
+            feasible: false,
+            violations: vec![why],
+            violation: 1e3,
+        }
+    }
+}
+
+/// A case with one layout, ready to be solved at many lengths. Holds its
+/// own network and workspace and warm-starts each solve from the last.
+#[derive(Clone)]
+pub struct Evaluator {
+    net: Network,
+    ws: Workspace,
+    x: Vec<Vec2>,
+    start: Vec<Vec2>,
+    dp: Real,
+    neo_segments: Vec<usize>,
+    suture: Suture,
+    /// Allowed force per chorda (F*/safety factor), N.
+    allowed: Vec<Real>,
+    /// F* per chorda for the utilisation, N.
+    critical: Vec<Real>,
+    plan: Plan,
+    /// Solves done.
+    pub solves: usize,
+}
+
+/// The plan settings of a case (its `[plan]`, or the defaults).
+pub fn plan_of(case: &Case) -> Plan {
+    case.plan.clone().unwrap_or_default()
+}
+
+/// The base network of a case for planning and its solution at peak
+/// pressure (the warm start of every layout).
+pub fn base(case: &Case) -> (Network, Vec<Vec2>) {
+    let net = Network::build(case, Mode::Mechanical);
+    let mut ws = Workspace::new(&net);
+    let mut x = net.ref_pos.clone();
+    let r = mechanical::solve_from_rest(&net, &mut x, case.pressure.peak_mmhg * MMHG_TO_N_PER_MM2, &mut ws);
+    if !r.status.is_converged() {
+        x = net.ref_pos.clone();
+    }
+    (net, x)
+}
+
+impl Evaluator {
+    /// The evaluator of `layout` on `case` (base network and solution from
+    /// [`base`]). Neochordae are added as chordae named N1, N2, … (or
+    /// plan-N1 … when the case uses those names).
+    pub fn new(case: &Case, base_net: &Network, base_x: &[Vec2], layout: &Layout) -> Self {
+        let plan = plan_of(case);
+        let mut net = base_net.clone();
+        for c in &layout.cuts {
+            let k = net.chordae[c.chorda].segments.start + c.segment;
+            net.segments[k].active = false;
+        }
+        let prefix = if case.chordae.iter().any(|c| c.name.starts_with('N')) { "plan-N" } else { "N" };
+        let mut neo_segments = Vec::new();
+        for (i, n) in layout.neos.iter().enumerate() {
+            let anchor = net.papillary_nodes[n.anchor];
+            let attach = net.leaflet_nodes[n.attach.0 as usize][n.attach.1];
+            let l = if n.length_mm > 0.0 { n.length_mm } else { plan.length_mm.1 };
+            let ci = net.add_neochord(
+                format!("{prefix}{}", i + 1),
+                anchor,
+                attach,
+                l,
+                plan.suture.stiffness(l),
+                plan.suture.limit_n,
+            );
+            neo_segments.push(net.chordae[ci].segments.start);
+        }
+        let sf = plan.safety_factor;
+        let mut critical = Vec::new();
+        for (i, ch) in net.chordae.iter().enumerate() {
+            let f = if ch.kind == ChordaKind::Neochord {
+                ch.critical_n
+            } else {
+                let c = &case.chordae[i];
+                match plan.tissue_limits {
+                    TissueLimits::AsCase => c.critical_n,
+                    TissueLimits::Healthy => critical_force(c.cross_section_mm2, TissueState::Healthy),
+                    TissueLimits::Disease => critical_force(c.cross_section_mm2, TissueState::Disease),
+                }
+            };
+            critical.push(f);
+        }
+        let allowed = critical.iter().map(|f| f / sf).collect();
+        let dp = case.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
+        let ws = Workspace::new(&net);
+        let x = base_x.to_vec();
+        // Nodes added by the layout: none (neochordae join existing nodes).
+        Evaluator {
+            start: x.clone(),
+            x,
+            ws,
+            net,
+            dp,
+            neo_segments,
+            suture: plan.suture,
+            allowed,
+            critical,
+            plan,
+            solves: 0,
+        }
+    }
+
+    /// Solves with the neochordae at `lengths` (mm, one per neochord) and
+    /// reads off the metrics.
+    pub fn eval(&mut self, lengths: &[Real]) -> Metrics {
+        for (k, &l) in lengths.iter().enumerate() {
+            let seg = self.neo_segments[k];
+            self.net.set_neochord_length(seg, l, self.suture.stiffness(l));
+        }
+        self.solves += 1;
+        let rep = mechanical::resolve_warm(&self.net, &mut self.x, self.dp, &mut self.ws);
+        if !rep.status.is_converged() {
+            self.x.copy_from_slice(&self.start);
+            return Metrics::failed(rep.status, rep.residual_n);
+        }
+        self.metrics(rep.residual_n)
+    }
+
+    fn metrics(&self, residual_n: Real) -> Metrics {
+        let forces = results::static_forces(&self.net, &self.x);
+        let mut peak = (0.0, 0usize);
+        let mut umax: Real = 0.0;
+        let mut chorda_forces = Vec::with_capacity(self.net.chordae.len());
+        let mut violations = Vec::new();
+        let mut violation = 0.0;
+        for (i, ch) in self.net.chordae.iter().enumerate() {
+            let f = ch.segments.clone().map(|k| forces[k]).fold(0.0, Real::max);
+            chorda_forces.push(f);
+            if f > peak.0 {
+                peak = (f, i);
+            }
+            umax = umax.max(f / self.critical[i]);
+            if f > self.allowed[i] {
+                violation += f / self.allowed[i] - 1.0;
+                violations.push(format!("{} at {:.4} N above its limit {:.4} N", ch.name, f, self.allowed[i]));
+            }
+        }
+        let (coapt, prolapse) = results::closure(&self.net, &self.x);
+        if coapt < self.plan.coaptation_min_mm {
+            violation += (self.plan.coaptation_min_mm - coapt) / self.plan.coaptation_min_mm.max(1.0);
+            violations.push(format!("coaptation {:.2} mm below {:.2} mm", coapt, self.plan.coaptation_min_mm));
+        }
+        if prolapse > self.plan.prolapse_max_mm {
+            violation += (prolapse - self.plan.prolapse_max_mm) / 2.0;
+            violations.push(format!("prolapse {:.2} mm above {:.2} mm", prolapse, self.plan.prolapse_max_mm));
+        }
+        Metrics {
+            status: Status::Converged,
+            residual_n,
+            peak_force_n: peak.0,
+            peak_chorda: self.net.chordae[peak.1].name.clone(),
+            max_utilisation: umax,
+            cv: results::cv(chorda_forces.into_iter()),
+            coaptation_mm: coapt,
+            prolapse_mm: prolapse,
+            feasible: violations.is_empty(),
+            violations,
+            violation,
+        }
+    }
+
+    /// The metrics at `lengths` and at every corner of `lengths ± tol`
+    /// (one neochord: l - tol, l + tol): the worst objective, feasible only
+    /// if every point is.
+    pub fn eval_robust(&mut self, lengths: &[Real], tol: Real) -> Metrics {
+        let mut m = self.eval(lengths);
+        if tol <= 0.0 || lengths.is_empty() {
+            return m;
+        }
+        let k = lengths.len();
+        let mut l = lengths.to_vec();
+        for mask in 0..(1usize << k) {
+            for i in 0..k {
+                l[i] = lengths[i] + if mask >> i & 1 == 1 { tol } else { -tol };
+            }
+            let c = self.eval(&l);
+            if !c.feasible {
+                if !m.violations.iter().any(|v| v.starts_with("not feasible")) {
+                    m.violations.push(format!("not feasible over the length tolerance +/-{tol} mm"));
+                }
+                m.feasible = false;
+                m.violation += c.violation.min(1e3);
+            }
+            if c.status.is_converged() && c.objective(&self.plan) > m.objective(&self.plan) {
+                m.peak_force_n = m.peak_force_n.max(c.peak_force_n);
+                m.max_utilisation = m.max_utilisation.max(c.max_utilisation);
+                m.cv = m.cv.max(c.cv);
+            }
+        }
+        // Leave the state at the nominal lengths.
+        self.eval(lengths);
+        m
+    }
+
+    /// The reference-geometry distance from each neochord's anchor to its
+    /// attachment, mm (a natural starting length).
+    pub fn span_lengths(&self) -> Vec<Real> {
+        self.neo_segments
+            .iter()
+            .map(|&k| {
+                let s = &self.net.segments[k];
+                (self.net.ref_pos[s.b as usize] - self.net.ref_pos[s.a as usize]).norm()
+            })
+            .collect()
+    }
+
+    /// Forces of the layout's neochordae at the last solve, N.
+    pub fn neo_forces(&self) -> Vec<Real> {
+        self.neo_segments.iter().map(|&k| results::segment_force(&self.net, k, &self.x)).collect()
+    }
+
+    /// The plan settings in use.
+    pub fn plan(&self) -> &Plan {
+        &self.plan
+    }
+
+    /// The network with the layout applied (for pictures).
+    pub fn network(&self) -> &Network {
+        &self.net
+    }
+
+    /// Positions of the last solve.
+    pub fn positions(&self) -> &[Vec2] {
+        &self.x
+    }
+
+    /// Names of the cuts of a layout.
+    pub fn cut_names(case: &Case, layout: &Layout) -> Vec<String> {
+        layout.cuts.iter().map(|c| cut_name(case, c)).collect()
+    }
+}
