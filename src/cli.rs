@@ -81,6 +81,32 @@ enum Command {
         #[arg(long)]
         cycle: bool,
     },
+    /// Evaluate given layouts side by side (in parallel, input order kept).
+    Compare {
+        /// The case file (TOML); its [plan] gives suture, safety factor and limits.
+        case: PathBuf,
+        /// The layouts file (TOML, [[layout]] tables).
+        layouts: PathBuf,
+        /// Write the comparison as JSON to FILE (`-` for stdout).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+    },
+    /// Run `plan` on every case with an [expected] table and report PASS,
+    /// IMPROVED, REGRESSED or FAILED (exit 1 on REGRESSED or FAILED).
+    Bench {
+        /// Folder of case files.
+        #[arg(default_value = "problems")]
+        dir: PathBuf,
+        /// Write the results as JSON to FILE (`-` for stdout).
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_name = "N")]
+        threads: Option<usize>,
+    },
     /// Analyse digitised echo frames (paper section 2): displacement curves,
     /// tracks relative to the hinge, and their fit y = b exp(a x).
     Motion {
@@ -168,6 +194,15 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Plan { case, json: out, svg, threads, top, cycle } => {
             let c = load(&case)?;
             run_plan(&c, out.as_deref(), svg.as_deref(), threads, top, cycle)
+        }
+        Command::Compare { case, layouts, json: out, threads } => {
+            let c = load(&case)?;
+            let l = chordplan::planner::compare::load_layouts(&layouts, &c)?;
+            run_in_pool(threads, || run_compare(&c, &l, out.as_deref()))
+        }
+        Command::Bench { dir, json: out, threads } => {
+            let cases = chordplan::planner::bench::cases_in(&dir)?;
+            run_bench(&cases, threads, out.as_deref())
         }
         Command::Motion { frames, json: out, csv, svg } => {
             run_motion(&frames, out.as_deref(), csv.as_deref(), svg.as_deref())
@@ -481,8 +516,8 @@ fn plan_text(c: &Case, res: &chordplan::planner::PlanResult) -> String {
     );
     let _ = writeln!(
         s,
-        "{:>4} {:<44} {:>9} {:<10} {:>7} {:>6} {:>7} {:>15}  {}",
-        "rank", "layout", "peak [N]", "where", "max u", "cv", "coapt", "window [mm]", "feasible"
+        "{:>4} {:<44} {:>9} {:<10} {:>7} {:>6} {:>7} {:>15}  feasible",
+        "rank", "layout", "peak [N]", "where", "max u", "cv", "coapt", "window [mm]"
     );
     for r in &res.plans {
         let m = &r.metrics;
@@ -505,4 +540,94 @@ fn plan_text(c: &Case, res: &chordplan::planner::PlanResult) -> String {
         );
     }
     s
+}
+
+fn run_in_pool(threads: Option<usize>, f: impl FnOnce() -> Result<ExitCode> + Send) -> Result<ExitCode> {
+    match threads {
+        Some(0) => Err(InvalidInput("--threads must be at least 1".into()).into()),
+        Some(n) => {
+            rayon::ThreadPoolBuilder::new().num_threads(n).build().context("starting worker threads")?.install(f)
+        }
+        None => f(),
+    }
+}
+
+fn run_compare(c: &Case, layouts: &[chordplan::planner::compare::NamedLayout], out: Option<&Path>) -> Result<ExitCode> {
+    use std::fmt::Write;
+    use std::io::IsTerminal;
+    let (res, elapsed) = chordplan::planner::compare::compare(c, layouts, std::io::stderr().is_terminal());
+    let doc = json::compare_json(c, &res, elapsed);
+    if let Some(p) = out {
+        emit(p, &doc)?;
+    }
+    if out.is_none_or(|p| p.as_os_str() != "-") {
+        let mut s = String::new();
+        let _ = writeln!(s, "case {}: {} layouts in {:.3} s", c.name, res.len(), elapsed);
+        let _ = writeln!(
+            s,
+            "{:<28} {:<14} {:>9} {:<10} {:>7} {:>6} {:>7} {:>7}  feasible",
+            "layout", "status", "peak [N]", "where", "max u", "cv", "coapt", "prolap"
+        );
+        for r in &res {
+            let m = &r.metrics;
+            let _ = writeln!(
+                s,
+                "{:<28} {:<14} {:>9.4} {:<10} {:>7.4} {:>6.3} {:>7.2} {:>7.2}  {}",
+                r.name,
+                m.status.as_str(),
+                m.peak_force_n,
+                m.peak_chorda,
+                m.max_utilisation,
+                m.cv,
+                m.coaptation_mm,
+                m.prolapse_mm,
+                if m.feasible { "yes".to_string() } else { format!("no: {}", m.violations.join("; ")) }
+            );
+        }
+        print!("{s}");
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run_bench(cases: &[Case], threads: Option<usize>, out: Option<&Path>) -> Result<ExitCode> {
+    use chordplan::planner::bench::{self, Verdict};
+    use std::fmt::Write;
+    if threads == Some(0) {
+        return Err(InvalidInput("--threads must be at least 1".into()).into());
+    }
+    let res = bench::run(cases, threads);
+    #[derive(serde::Serialize)]
+    struct Doc<'a> {
+        cases: &'a [bench::BenchCase],
+    }
+    if let Some(p) = out {
+        emit(p, &Doc { cases: &res })?;
+    }
+    if out.is_none_or(|p| p.as_os_str() != "-") {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{:<24} {:>10} {:>10} {:>9} {:>8}  verdict",
+            "case", "best [N]", "expected", "rel diff", "time [s]"
+        );
+        for r in &res {
+            let _ = writeln!(
+                s,
+                "{:<24} {:>10} {:>10.4} {:>9} {:>8.2}  {}{}",
+                r.case,
+                r.best.map(|b| format!("{b:.4}")).unwrap_or_else(|| "-".into()),
+                r.expected,
+                r.rel_diff.map(|d| format!("{:+.2}%", 100.0 * d)).unwrap_or_else(|| "-".into()),
+                r.elapsed_s,
+                serde_json::to_value(r.verdict).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(),
+                r.detail.as_ref().map(|d| format!(" ({d})")).unwrap_or_default()
+            );
+        }
+        if res.is_empty() {
+            let _ = writeln!(s, "no case with an [expected] table");
+        }
+        print!("{s}");
+    }
+    let bad = res.iter().any(|r| matches!(r.verdict, Verdict::Regressed | Verdict::Failed));
+    Ok(if bad { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }

@@ -81,8 +81,14 @@ fn leaflet_all_slack(net: &Network, x: &[Vec2], side: usize) -> bool {
     })
 }
 
+/// Newton settings of the mechanical mode: steps capped at 0.5 mm. With
+/// contact and follower pressure a valve can have more than one
+/// equilibrium (a free edge resting on either side of the other); longer
+/// steps let the path from rest jump between them from one length to the
+/// next (measured: 12 of 40 neochord lengths 0.01 mm apart flipped branch
+/// with 2 mm steps, none with 0.5 mm).
 fn settings() -> NewtonSettings {
-    NewtonSettings { max_iter: 40, ..NewtonSettings::default() }
+    NewtonSettings { max_iter: 40, max_step_mm: 0.5, ..NewtonSettings::default() }
 }
 
 fn failure(net: &Network, x: &[Vec2], st: &NewtonStatus, iters: usize, res: Real, what: &str) -> SolveReport {

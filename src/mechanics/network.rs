@@ -193,7 +193,27 @@ impl Network {
         }
         s.law.static_tension(e)
     }
+
+    /// [`Network::segment_law`] for the Newton matrix: a segment slack by
+    /// less than [`SLACK_BAND_MM`] gets its taut tangent (its force stays
+    /// zero). At the tension-only kink any tangent between 0 and the taut
+    /// one is a valid generalised derivative; the taut one keeps Newton from
+    /// swinging a leaflet whose chordae are all just slack (a zero-stiffness
+    /// mode) far away, e.g. at the onset of systole in a cycle.
+    #[inline]
+    pub fn segment_law_for_newton(&self, k: usize, e: Real) -> (Real, Real) {
+        let (f, t) = self.segment_law(k, e);
+        if e < 0.0 && e > -SLACK_BAND_MM && t == 0.0 {
+            let (_, t0) = self.segment_law(k, 0.0);
+            return (f, t0);
+        }
+        (f, t)
+    }
 }
+
+/// Width of the band below the rest length where [`Network::segment_law_for_newton`]
+/// keeps the taut tangent, mm.
+pub const SLACK_BAND_MM: Real = 1e-4;
 
 /// Scratch for assembly and Newton: reused across solves, never serialised.
 #[derive(Clone, Debug)]
@@ -206,13 +226,23 @@ pub struct Workspace {
     pub dq: DVector<Real>,
     /// Positions at a trial point of the line search.
     pub trial: Vec<Vec2>,
+    /// Use [`Network::segment_law_for_newton`] in the Jacobian (Newton sets
+    /// it for its first iterations only, so that the final ones are exact
+    /// and converge quadratically).
+    pub slack_band: bool,
 }
 
 impl Workspace {
     /// A workspace sized for `net`.
     pub fn new(net: &Network) -> Self {
         let n = 2 * net.free_nodes.len();
-        Self { r: DVector::zeros(n), jac: DMatrix::zeros(n, n), dq: DVector::zeros(n), trial: net.ref_pos.clone() }
+        Self {
+            r: DVector::zeros(n),
+            jac: DMatrix::zeros(n, n),
+            dq: DVector::zeros(n),
+            trial: net.ref_pos.clone(),
+            slack_band: false,
+        }
     }
 
     /// Resizes after the network gained or lost free nodes or nodes.
@@ -434,6 +464,7 @@ impl Network {
     /// into `ws.r`, and the Jacobian into `ws.jac` when `jacobian`. Returns
     /// the largest force imbalance at a free node, N.
     pub fn assemble(&self, x: &[Vec2], dp: Real, jacobian: bool, ws: &mut Workspace) -> Real {
+        let ws_band = ws.slack_band;
         ws.r.fill(0.0);
         if jacobian {
             ws.jac.fill(0.0);
@@ -449,7 +480,11 @@ impl Network {
             }
             let d = x[b] - x[a];
             let l = d.norm();
-            let (mut f, mut kt) = self.segment_law(k, l - s.rest);
+            let (mut f, mut kt) = if jacobian && ws_band {
+                self.segment_law_for_newton(k, l - s.rest)
+            } else {
+                self.segment_law(k, l - s.rest)
+            };
             if let Some(fd) = &self.fade
                 && fd.mask[k]
             {

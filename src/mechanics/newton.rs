@@ -4,6 +4,9 @@
 use super::network::{FIXED, Network, Workspace, max_node_norm};
 use crate::{Real, Vec2};
 
+/// Newton iterations that use the slack band in their matrix.
+pub const BAND_ITERATIONS: usize = 4;
+
 /// Settings of one Newton solve.
 #[derive(Clone, Copy, Debug)]
 pub struct NewtonSettings {
@@ -59,7 +62,9 @@ pub struct NewtonReport {
 pub fn solve(net: &Network, x: &mut [Vec2], dp: Real, s: &NewtonSettings, ws: &mut Workspace) -> NewtonReport {
     ws.fit(net);
     let n = net.n_unknowns();
+    ws.slack_band = true;
     let mut res = net.assemble(x, dp, true, ws);
+    ws.slack_band = false;
     if n == 0 {
         return NewtonReport { status: NewtonStatus::Converged, iterations: 0, residual_n: 0.0 };
     }
@@ -152,7 +157,10 @@ pub fn solve(net: &Network, x: &mut [Vec2], dp: Real, s: &NewtonSettings, ws: &m
         for &g in &net.free_nodes {
             x[g as usize] = ws.trial[g as usize];
         }
+        // The slack band for the first iterations only (see Workspace).
+        ws.slack_band = it < BAND_ITERATIONS;
         res = net.assemble(x, dp, true, ws);
+        ws.slack_band = false;
         let _ = max_node_norm;
     }
 }

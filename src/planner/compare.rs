@@ -1,1 +1,156 @@
-//! `compare`: given layouts evaluated side by side on one case.
+//! `compare`: given layouts (dozens to thousands) evaluated side by side on
+//! one case, in parallel, reported in input order. The suture, safety
+//! factor and limits come from the case's `[plan]` (defaults without one).
+//! A layout whose solve fails gets its status and is infeasible; the others
+//! are still evaluated.
+
+use super::evaluate::{self, Evaluator, Metrics};
+use super::layout::{Layout, NeoSpec};
+use crate::case::spans::{FieldPath, SpanIndex};
+use crate::case::{Case, CaseError, ChordaKind, Issue, SegmentRef, parse_leaflet_node};
+use crate::{Real, Vec2};
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::path::Path;
+use std::time::Instant;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLayouts {
+    #[serde(default)]
+    layout: Vec<RawLayout>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLayout {
+    name: String,
+    #[serde(default)]
+    neochordae: Vec<RawNeo>,
+    #[serde(default)]
+    cut: Vec<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNeo {
+    anchor: String,
+    attach: String,
+    length_mm: f64,
+}
+
+/// A named layout from a layouts file.
+#[derive(Clone, Debug)]
+pub struct NamedLayout {
+    /// Its name.
+    pub name: String,
+    /// The layout.
+    pub layout: Layout,
+}
+
+/// Reads and validates a layouts file against `case`.
+pub fn load_layouts(path: &Path, case: &Case) -> Result<Vec<NamedLayout>, CaseError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CaseError::single(path, "(file)", None, format!("cannot read the layouts file: {e}")))?;
+    parse_layouts(&text, path, case)
+}
+
+/// Parses layouts text; errors name the file, the field and the line.
+pub fn parse_layouts(text: &str, path: &Path, case: &Case) -> Result<Vec<NamedLayout>, CaseError> {
+    let spans = SpanIndex::new(text);
+    let raw: RawLayouts = toml::from_str(text).map_err(|e| {
+        let (line, p) = match e.span() {
+            Some(s) => (Some(spans.line_of_offset(s.start)), spans.path_at(&s).to_string()),
+            None => (None, "(file)".into()),
+        };
+        CaseError::single(path, p, line, e.message().trim().replace('\n', " "))
+    })?;
+    let mut issues = Vec::new();
+    let mut err =
+        |p: &FieldPath, m: String| issues.push(Issue { path: p.to_string(), line: spans.line_of(p), message: m });
+    let mut out = Vec::new();
+    if raw.layout.is_empty() {
+        err(&FieldPath::root(), "no [[layout]] tables".into());
+    }
+    for (i, l) in raw.layout.iter().enumerate() {
+        let lp = FieldPath::root().key("layout").idx(i);
+        let mut lay = Layout::default();
+        for (k, n) in l.neochordae.iter().enumerate() {
+            let np = lp.key("neochordae").idx(k);
+            let anchor = case.papillary_index(&n.anchor);
+            if anchor.is_none() {
+                err(&np.key("anchor"), format!("`{}` is not a papillary tip of the case", n.anchor));
+            }
+            let attach = parse_leaflet_node(&n.attach).filter(|(s, k)| *k >= 1 && *k <= case.leaflet(*s).links);
+            if attach.is_none() {
+                err(
+                    &np.key("attach"),
+                    format!("`{}` is not a leaflet node AL:k / PL:k (k >= 1) of the case", n.attach),
+                );
+            }
+            if !(n.length_mm.is_finite() && n.length_mm > 0.0 && n.length_mm <= 200.0) {
+                err(&np.key("length_mm"), format!("{} is out of range: expected (0, 200] mm", n.length_mm));
+            }
+            if let (Some(a), Some(t)) = (anchor, attach) {
+                lay.neos.push(NeoSpec { anchor: a, attach: t, length_mm: n.length_mm });
+            }
+        }
+        for (k, c) in l.cut.iter().enumerate() {
+            let cp = lp.key("cut").idx(k);
+            let r = c.rsplit_once('/').and_then(|(ch, s)| {
+                let ci = case.chordae.iter().position(|x| x.name == ch)?;
+                let si: usize = s.parse().ok()?;
+                (si < case.chordae[ci].segments.len() && case.chordae[ci].kind != ChordaKind::Neochord)
+                    .then_some(SegmentRef { chorda: ci, segment: si })
+            });
+            match r {
+                Some(r) => lay.cuts.push(r),
+                None => err(&cp, format!("`{c}` is not CHORDA/segment-index of a native chorda of the case")),
+            }
+        }
+        out.push(NamedLayout { name: l.name.clone(), layout: lay });
+    }
+    if issues.is_empty() { Ok(out) } else { Err(CaseError { file: path.to_path_buf(), issues }) }
+}
+
+/// One compared layout.
+#[derive(Clone, Debug)]
+pub struct Compared {
+    /// Its name.
+    pub name: String,
+    /// Its metrics.
+    pub metrics: Metrics,
+}
+
+/// Evaluates every layout (in parallel; results in input order).
+pub fn compare(case: &Case, layouts: &[NamedLayout], progress: bool) -> (Vec<Compared>, Real) {
+    let t0 = Instant::now();
+    let (base_net, base_x): (_, Vec<Vec2>) = evaluate::base(case);
+    let plan = evaluate::plan_of(case);
+    let pb = if progress {
+        let pb = indicatif::ProgressBar::with_draw_target(
+            Some(layouts.len() as u64),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        pb.set_prefix("compare");
+        pb
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let out: Vec<Compared> = layouts
+        .par_iter()
+        .map_init(
+            || None::<Evaluator>,
+            |_, l| {
+                let mut ev = Evaluator::new(case, &base_net, &base_x, &l.layout);
+                ev.canonical = true;
+                let lengths: Vec<Real> = l.layout.neos.iter().map(|n| n.length_mm).collect();
+                let m = ev.eval_robust(&lengths, plan.length_tolerance_mm);
+                pb.inc(1);
+                Compared { name: l.name.clone(), metrics: m }
+            },
+        )
+        .collect();
+    pb.finish_and_clear();
+    (out, t0.elapsed().as_secs_f64())
+}

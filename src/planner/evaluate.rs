@@ -93,6 +93,9 @@ pub struct Evaluator {
     plan: Plan,
     /// Solves done.
     pub solves: usize,
+    /// Solve every evaluation from rest (the reported numbers) instead of
+    /// warm-starting from the last one (the optimiser's inner loop).
+    pub canonical: bool,
 }
 
 /// The plan settings of a case (its `[plan]`, or the defaults).
@@ -172,6 +175,7 @@ impl Evaluator {
             critical,
             plan,
             solves: 0,
+            canonical: false,
         }
     }
 
@@ -183,7 +187,17 @@ impl Evaluator {
             self.net.set_neochord_length(seg, l, self.suture.stiffness(l));
         }
         self.solves += 1;
-        let rep = mechanical::resolve_warm(&self.net, &mut self.x, self.dp, &mut self.ws);
+        let rep = if self.canonical {
+            // From rest, by load continuation: one fixed path, so `plan`,
+            // `compare` and a re-run report the same equilibrium (with
+            // contact and follower pressure a valve can have more than one,
+            // and a chain of warm starts could walk onto another branch).
+            self.x.copy_from_slice(&self.net.ref_pos);
+            mechanical::solve_from_rest(&self.net, &mut self.x, self.dp, &mut self.ws)
+        } else {
+            // The optimiser's inner loop: warm start from the last solve.
+            mechanical::resolve_warm(&self.net, &mut self.x, self.dp, &mut self.ws)
+        };
         if !rep.status.is_converged() {
             self.x.copy_from_slice(&self.start);
             return Metrics::failed(rep.status, rep.residual_n);

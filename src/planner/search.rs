@@ -137,7 +137,12 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
                             .unwrap_or(span.clamp(bounds.0, bounds.1))
                     })
                     .collect();
-                let opt = optimise::optimise(&mut ev, &start, bounds, tol);
+                let mut opt = optimise::optimise(&mut ev, &start, bounds, tol);
+                // The reported numbers: the optimum's lengths solved from
+                // rest (what `compare` computes for the same layout).
+                ev.canonical = true;
+                opt.metrics = ev.eval_robust(&opt.lengths, tol);
+                opt.value = opt.metrics.penalised(&plan);
                 let mut l = lay.clone();
                 for (n, len) in l.neos.iter_mut().zip(&opt.lengths) {
                     n.length_mm = *len;
@@ -210,6 +215,7 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         .par_iter()
         .map(|r| {
             let mut ev = Evaluator::new(case, &base_net, &base_x, &r.layout);
+            ev.canonical = true;
             let w = window(&mut ev, &r.layout, &r.metrics, bounds, tol);
             (w, ev.solves)
         })
@@ -250,6 +256,7 @@ fn neo_forces_of(case: &Case, base_net: &Network, base_x: &[Vec2], l: &Layout, o
         return Vec::new();
     }
     let mut ev = Evaluator::new(case, base_net, base_x, l);
+    ev.canonical = true;
     let m = ev.eval(&opt.lengths);
     if !m.status.is_converged() {
         return vec![1.0; l.neos.len()];

@@ -557,3 +557,57 @@ pub fn plan_doc(case: &Case, res: &crate::planner::PlanResult) -> PlanDocJson {
         plans: res.plans.iter().map(|r| plan_json(case, r)).collect(),
     }
 }
+
+/// One layout of `compare`.
+#[derive(Serialize)]
+pub struct CompareLayoutJson {
+    pub name: String,
+    pub status: String,
+    pub feasible: bool,
+    pub peak_force_n: Option<Real>,
+    pub peak_chorda: String,
+    pub max_utilisation: Option<Real>,
+    pub cv: Option<Real>,
+    pub coaptation_mm: Option<Real>,
+    pub prolapse_mm: Option<Real>,
+    pub violations: Vec<String>,
+    /// Extension: the force residual of the solve, N.
+    pub residual_n: Real,
+}
+
+/// The `compare` document.
+#[derive(Serialize)]
+pub struct CompareJson {
+    pub case: String,
+    pub elapsed_s: Real,
+    pub layouts: Vec<CompareLayoutJson>,
+}
+
+/// Builds the `compare` document (numbers are null for failed solves).
+pub fn compare_json(case: &Case, res: &[crate::planner::compare::Compared], elapsed_s: Real) -> CompareJson {
+    let num = |ok: bool, v: Real| ok.then_some(v);
+    CompareJson {
+        case: case.name.clone(),
+        elapsed_s,
+        layouts: res
+            .iter()
+            .map(|c| {
+                let m = &c.metrics;
+                let ok = m.status.is_converged();
+                CompareLayoutJson {
+                    name: c.name.clone(),
+                    status: m.status.as_str().to_string(),
+                    feasible: m.feasible,
+                    peak_force_n: num(ok, m.peak_force_n),
+                    peak_chorda: m.peak_chorda.clone(),
+                    max_utilisation: num(ok, m.max_utilisation),
+                    cv: num(ok, m.cv),
+                    coaptation_mm: num(ok, m.coaptation_mm),
+                    prolapse_mm: num(ok, m.prolapse_mm),
+                    violations: m.violations.clone(),
+                    residual_n: m.residual_n,
+                }
+            })
+            .collect(),
+    }
+}
