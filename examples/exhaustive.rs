@@ -57,7 +57,8 @@ fn main() {
     let layouts: Vec<layout::Layout> = layout::enumerate(&c).into_iter().flatten().collect();
     let t0 = std::time::Instant::now();
     // 1. Every layout on the coarse grid.
-    let coarse: Vec<(usize, Option<(f64, Vec<f64>)>, usize)> = layouts
+    type Best = Option<(f64, Vec<f64>)>;
+    let coarse: Vec<(usize, Best, usize)> = layouts
         .par_iter()
         .enumerate()
         .map(|(i, lay)| {
@@ -82,10 +83,10 @@ fn main() {
             let mut best = (f0, l0);
             for (w, h) in [(step, 0.02), (0.02, 0.002)] {
                 let axes: Vec<Vec<f64>> = best.1.iter().map(|&v| grid((v - w).max(lo), (v + w).min(hi), h)).collect();
-                if let Some(b) = search(&mut ev, &axes, tol, &mut n) {
-                    if b.0 < best.0 {
-                        best = b;
-                    }
+                if let Some(b) = search(&mut ev, &axes, tol, &mut n)
+                    && b.0 < best.0
+                {
+                    best = b;
                 }
             }
             (best.0, i, best.1, n)
