@@ -12,6 +12,7 @@
 
 // Index loops mirror the equations (sums over nodes, rows of Table 1).
 #![allow(clippy::needless_range_loop)]
+#![warn(missing_docs)]
 
 pub mod analysis;
 pub mod case;

@@ -6,42 +6,42 @@ use serde::Deserialize;
 use std::collections::BTreeMap;
 
 /// A point `[x_mm, y_mm]`.
-pub type RawPoint = [f64; 2];
+pub(crate) type RawPoint = [f64; 2];
 
 /// The whole file.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawCase {
-    pub format: i64,
-    pub name: String,
-    pub description: Option<String>,
-    pub slice: Option<RawSlice>,
-    pub leaflet: BTreeMap<String, RawLeaflet>,
-    pub papillary: BTreeMap<String, RawPoint>,
+pub(crate) struct RawCase {
+    pub(crate) format: i64,
+    pub(crate) name: String,
+    pub(crate) description: Option<String>,
+    pub(crate) slice: Option<RawSlice>,
+    pub(crate) leaflet: BTreeMap<String, RawLeaflet>,
+    pub(crate) papillary: BTreeMap<String, RawPoint>,
     #[serde(default)]
-    pub chorda: Vec<RawChorda>,
-    pub pressure: Option<RawPressure>,
-    pub motion: Option<RawMotion>,
-    pub plan: Option<RawPlan>,
-    pub expected: Option<RawExpected>,
+    pub(crate) chorda: Vec<RawChorda>,
+    pub(crate) pressure: Option<RawPressure>,
+    pub(crate) motion: Option<RawMotion>,
+    pub(crate) plan: Option<RawPlan>,
+    pub(crate) expected: Option<RawExpected>,
 }
 
 /// `[slice]`.
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-pub struct RawSlice {
-    pub width_mm: Option<f64>,
-    pub period_s: Option<f64>,
+pub(crate) struct RawSlice {
+    pub(crate) width_mm: Option<f64>,
+    pub(crate) period_s: Option<f64>,
 }
 
 /// `[leaflet.AL]`, `[leaflet.PL]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawLeaflet {
-    pub points_mm: Vec<RawPoint>,
-    pub links: Option<i64>,
-    pub thickness_mm: Option<f64>,
-    pub modulus_mpa: Option<f64>,
+pub(crate) struct RawLeaflet {
+    pub(crate) points_mm: Vec<RawPoint>,
+    pub(crate) links: Option<i64>,
+    pub(crate) thickness_mm: Option<f64>,
+    pub(crate) modulus_mpa: Option<f64>,
 }
 
 /// Kind of a chorda.
@@ -73,7 +73,7 @@ impl ChordaKind {
 /// Law named in a case file.
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
-pub enum LawName {
+pub(crate) enum LawName {
     Table1,
     Linear,
     FiveElement,
@@ -93,7 +93,7 @@ pub enum ChordaState {
 /// One value or one per segment.
 #[derive(Debug, Deserialize)]
 #[serde(untagged)]
-pub enum OneOrMany {
+pub(crate) enum OneOrMany {
     One(f64),
     Many(Vec<f64>),
 }
@@ -101,50 +101,50 @@ pub enum OneOrMany {
 /// `five_element = { ... }`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawFive {
-    pub ep: f64,
-    pub e1: f64,
-    pub e2: f64,
-    pub eta1: f64,
-    pub eta2: f64,
+pub(crate) struct RawFive {
+    pub(crate) ep: f64,
+    pub(crate) e1: f64,
+    pub(crate) e2: f64,
+    pub(crate) eta1: f64,
+    pub(crate) eta2: f64,
 }
 
 /// `suture = { ... }`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawSuture {
-    pub diameter_mm: Option<f64>,
-    pub modulus_mpa: Option<f64>,
-    pub limit_n: Option<f64>,
+pub(crate) struct RawSuture {
+    pub(crate) diameter_mm: Option<f64>,
+    pub(crate) modulus_mpa: Option<f64>,
+    pub(crate) limit_n: Option<f64>,
 }
 
 /// `[[chorda]]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawChorda {
-    pub name: String,
-    pub kind: ChordaKind,
-    pub segments: Vec<[String; 2]>,
-    pub inner_mm: Option<BTreeMap<String, RawPoint>>,
-    pub cross_section_mm2: Option<f64>,
-    pub tissue: Option<crate::tissue::TissueState>,
-    pub law: Option<LawName>,
-    pub five_element: Option<RawFive>,
-    pub stiffness_n_per_mm: Option<OneOrMany>,
-    pub rest_mm: Option<Vec<f64>>,
-    pub state: Option<ChordaState>,
-    pub cut: Option<Vec<i64>>,
-    pub length_mm: Option<f64>,
-    pub suture: Option<RawSuture>,
+pub(crate) struct RawChorda {
+    pub(crate) name: String,
+    pub(crate) kind: ChordaKind,
+    pub(crate) segments: Vec<[String; 2]>,
+    pub(crate) inner_mm: Option<BTreeMap<String, RawPoint>>,
+    pub(crate) cross_section_mm2: Option<f64>,
+    pub(crate) tissue: Option<crate::tissue::TissueState>,
+    pub(crate) law: Option<LawName>,
+    pub(crate) five_element: Option<RawFive>,
+    pub(crate) stiffness_n_per_mm: Option<OneOrMany>,
+    pub(crate) rest_mm: Option<Vec<f64>>,
+    pub(crate) state: Option<ChordaState>,
+    pub(crate) cut: Option<Vec<i64>>,
+    pub(crate) length_mm: Option<f64>,
+    pub(crate) suture: Option<RawSuture>,
 }
 
 /// `[pressure]`.
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-pub struct RawPressure {
-    pub peak_mmhg: Option<f64>,
-    pub samples: Option<Vec<[f64; 2]>>,
-    pub model: Option<PressureModelName>,
+pub(crate) struct RawPressure {
+    pub(crate) peak_mmhg: Option<f64>,
+    pub(crate) samples: Option<Vec<[f64; 2]>>,
+    pub(crate) model: Option<PressureModelName>,
 }
 
 /// Built-in pressure models.
@@ -158,18 +158,18 @@ pub enum PressureModelName {
 /// `[motion]`.
 #[derive(Debug, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
-pub struct RawMotion {
-    pub frames_csv: Option<String>,
+pub(crate) struct RawMotion {
+    pub(crate) frames_csv: Option<String>,
     #[serde(default)]
-    pub track: BTreeMap<String, RawTrack>,
+    pub(crate) track: BTreeMap<String, RawTrack>,
 }
 
 /// `[motion.track.NAME]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawTrack {
-    pub t_s: Vec<f64>,
-    pub xy_mm: Vec<RawPoint>,
+pub(crate) struct RawTrack {
+    pub(crate) t_s: Vec<f64>,
+    pub(crate) xy_mm: Vec<RawPoint>,
 }
 
 /// Which Table 2 row bounds the native chordae in a plan.
@@ -205,35 +205,35 @@ pub enum Objective {
 /// `weights = { peak, uniform }`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawWeights {
-    pub peak: Option<f64>,
-    pub uniform: Option<f64>,
+pub(crate) struct RawWeights {
+    pub(crate) peak: Option<f64>,
+    pub(crate) uniform: Option<f64>,
 }
 
 /// `[plan]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawPlan {
-    pub max_neochordae: Option<i64>,
-    pub attach: Vec<String>,
-    pub anchor: Vec<String>,
-    pub length_mm: Option<[f64; 2]>,
-    pub suture: Option<RawSuture>,
-    pub may_cut: Option<Vec<String>>,
-    pub safety_factor: Option<f64>,
-    pub tissue_limits: Option<TissueLimits>,
-    pub coaptation_min_mm: Option<f64>,
-    pub prolapse_max_mm: Option<f64>,
-    pub length_tolerance_mm: Option<f64>,
-    pub objective: Option<Objective>,
-    pub weights: Option<RawWeights>,
-    pub top: Option<i64>,
+pub(crate) struct RawPlan {
+    pub(crate) max_neochordae: Option<i64>,
+    pub(crate) attach: Vec<String>,
+    pub(crate) anchor: Vec<String>,
+    pub(crate) length_mm: Option<[f64; 2]>,
+    pub(crate) suture: Option<RawSuture>,
+    pub(crate) may_cut: Option<Vec<String>>,
+    pub(crate) safety_factor: Option<f64>,
+    pub(crate) tissue_limits: Option<TissueLimits>,
+    pub(crate) coaptation_min_mm: Option<f64>,
+    pub(crate) prolapse_max_mm: Option<f64>,
+    pub(crate) length_tolerance_mm: Option<f64>,
+    pub(crate) objective: Option<Objective>,
+    pub(crate) weights: Option<RawWeights>,
+    pub(crate) top: Option<i64>,
 }
 
 /// `[expected]`.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct RawExpected {
-    pub best_peak_n: f64,
-    pub rel_tol: Option<f64>,
+pub(crate) struct RawExpected {
+    pub(crate) best_peak_n: f64,
+    pub(crate) rel_tol: Option<f64>,
 }

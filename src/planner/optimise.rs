@@ -78,7 +78,7 @@ pub struct Optimum {
 }
 
 /// Points of the coarse scan of one length.
-pub const SCAN_POINTS: usize = 12;
+pub const SCAN_POINTS: usize = 10;
 
 /// Optimises the lengths of the evaluator's neochordae within `bounds`,
 /// starting from `start` (one per neochord). `tol` is the plan's length

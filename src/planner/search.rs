@@ -117,11 +117,11 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     // Best single-neochord lengths per (anchor, attach, cuts): the starts
     // of the multi-neochord layouts.
     let mut singles: HashMap<(usize, Side, usize, String), Real> = HashMap::new();
-    let mut all: Vec<(Layout, optimise::Optimum, usize)> = Vec::new();
+    let mut all: Vec<(Layout, optimise::Optimum, usize, Vec<Real>)> = Vec::new();
     let mut solves = 0;
     let mut order = 0;
     for stage in &stages {
-        let results: Vec<(Layout, optimise::Optimum, usize)> = stage
+        let results: Vec<(Layout, optimise::Optimum, usize, Vec<Real>)> = stage
             .par_iter()
             .map(|lay| {
                 let mut ev = Evaluator::new(case, &base_net, &base_x, lay);
@@ -143,21 +143,23 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
                 ev.canonical = true;
                 opt.metrics = ev.eval_robust(&opt.lengths, tol);
                 opt.value = opt.metrics.penalised(&plan);
+                let neo_forces =
+                    if opt.metrics.status.is_converged() { ev.neo_forces() } else { vec![1.0; lay.neos.len()] };
                 let mut l = lay.clone();
                 for (n, len) in l.neos.iter_mut().zip(&opt.lengths) {
                     n.length_mm = *len;
                 }
                 pb.inc(1);
-                (l, opt, ev.solves)
+                (l, opt, ev.solves, neo_forces)
             })
             .collect();
-        for (l, opt, s) in results {
+        for (l, opt, s, nf) in results {
             solves += s;
             if l.neos.len() == 1 {
                 let n = &l.neos[0];
                 singles.insert((n.anchor, n.attach.0, n.attach.1, format!("{:?}", l.cuts)), n.length_mm);
             }
-            all.push((l, opt, order));
+            all.push((l, opt, order, nf));
             order += 1;
         }
     }
@@ -167,19 +169,14 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     // layout (the best), so the ranking is not padded with useless loops.
     let mut seen: HashMap<String, usize> = HashMap::new();
     let mut kept: Vec<(Layout, optimise::Optimum, usize)> = Vec::new();
-    for (mut l, opt, ord) in all {
-        if opt.metrics.status.is_converged() {
-            let (net, x) = (&base_net, &base_x);
-            let _ = (net, x);
-            let neo_forces = neo_forces_of(case, &base_net, &base_x, &l, &opt);
-            let keep: Vec<bool> = neo_forces.iter().map(|f| *f > SLACK_N).collect();
-            if keep.iter().any(|k| !k) {
-                let mut i = 0;
-                l.neos.retain(|_| {
-                    i += 1;
-                    keep[i - 1]
-                });
-            }
+    for (mut l, opt, ord, neo_forces) in all {
+        let keep: Vec<bool> = neo_forces.iter().map(|f| *f > SLACK_N).collect();
+        if keep.iter().any(|k| !k) {
+            let mut i = 0;
+            l.neos.retain(|_| {
+                i += 1;
+                keep[i - 1]
+            });
         }
         let key = format!("{:?}", (&l.neos.iter().map(|n| (n.anchor, n.attach)).collect::<Vec<_>>(), &l.cuts));
         match seen.get(&key) {
@@ -249,20 +246,6 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
 
 /// A neochord below this force (N) at a plan's optimum is slack.
 pub const SLACK_N: Real = 1e-9;
-
-/// Forces of a plan's neochordae at its optimum lengths.
-fn neo_forces_of(case: &Case, base_net: &Network, base_x: &[Vec2], l: &Layout, opt: &optimise::Optimum) -> Vec<Real> {
-    if l.neos.is_empty() {
-        return Vec::new();
-    }
-    let mut ev = Evaluator::new(case, base_net, base_x, l);
-    ev.canonical = true;
-    let m = ev.eval(&opt.lengths);
-    if !m.status.is_converged() {
-        return vec![1.0; l.neos.len()];
-    }
-    ev.neo_forces()
-}
 
 fn base_checked(case: &Case) -> Result<(Network, Vec<Vec2>), PlanError> {
     let (net, x) = evaluate::base(case);

@@ -27,12 +27,19 @@ impl Serialize for Points {
 /// A segment in `simulate` frames.
 #[derive(Serialize)]
 pub struct SegmentJson {
+    /// Chorda name.
     pub chorda: String,
+    /// Segment index within the chorda.
     pub index: usize,
+    /// First end (inner nodes by local name).
     pub from: String,
+    /// Second end.
     pub to: String,
+    /// Length, mm.
     pub length_mm: Real,
+    /// Rest length l0, mm.
     pub rest_mm: Real,
+    /// Tension, N.
     pub force_n: Real,
     /// Extension: false when cut or ruptured.
     pub active: bool,
@@ -41,44 +48,66 @@ pub struct SegmentJson {
 /// A chorda in `simulate` frames.
 #[derive(Serialize)]
 pub struct ChordaJson {
+    /// Name.
     pub name: String,
     /// Extension: marginal, basal, strut or neochord.
     pub kind: String,
+    /// Tension, N.
     pub force_n: Real,
+    /// Critical force F* (Table 2, or the suture limit), N.
     pub critical_n: Real,
+    /// F / F*.
     pub utilisation: Real,
+    /// Ruptured: carries nothing.
     pub ruptured: bool,
 }
 
 /// One frame.
 #[derive(Serialize)]
 pub struct FrameJson {
+    /// Time, s.
     pub t_s: Real,
+    /// Transmitral pressure, mmHg.
     pub dp_mmhg: Real,
+    /// Largest force imbalance at a free node, N.
     pub residual_n: Real,
+    /// Every named point, [x, y] in mm.
     pub points: Points,
+    /// Every segment.
     pub segments: Vec<SegmentJson>,
+    /// Every chorda.
     pub chordae: Vec<ChordaJson>,
+    /// Coaptation length, mm.
     pub coaptation_mm: Real,
+    /// Prolapse above the hinge line, mm.
     pub prolapse_mm: Real,
 }
 
 /// The summary.
 #[derive(Serialize)]
 pub struct SummaryJson {
+    /// Largest chorda force, N.
     pub peak_force_n: Real,
+    /// The chorda carrying it.
     pub peak_chorda: String,
+    /// Largest F / F*.
     pub max_utilisation: Real,
+    /// Coefficient of variation of the loaded chordae's peak forces.
     pub cv: Real,
+    /// Coaptation length, mm.
     pub coaptation_mm: Real,
+    /// Prolapse above the hinge line, mm.
     pub prolapse_mm: Real,
 }
 
 /// The `simulate` document.
 #[derive(Serialize)]
 pub struct SimulateJson {
+    /// Case name.
     pub case: String,
+    /// mechanical or kinematic.
     pub mode: String,
+    /// converged, flail, not_converged or invalid.
     pub status: String,
     /// Extension: why a solve failed (absent when converged).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -174,9 +203,13 @@ pub fn simulate_json(
 /// A segment in the `check` document.
 #[derive(Serialize)]
 pub struct CheckSegment {
+    /// First end (inner nodes by local name).
     pub from: String,
+    /// Second end.
     pub to: String,
+    /// Rest length l0, mm.
     pub rest_mm: Real,
+    /// Law name.
     pub law: String,
     /// For linear laws (and neochordae), N/mm.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -184,27 +217,39 @@ pub struct CheckSegment {
     /// For the five-element law with constant parameters.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub five_element: Option<crate::tissue::table1::FiveParams>,
+    /// Cut segments.
     pub cut: bool,
 }
 
 /// A chorda in the `check` document.
 #[derive(Serialize)]
 pub struct CheckChorda {
+    /// Name.
     pub name: String,
+    /// marginal, basal, strut or neochord.
     pub kind: String,
+    /// intact or ruptured.
     pub state: String,
+    /// healthy or disease.
     pub tissue: String,
+    /// Cross-section, mm².
     pub cross_section_mm2: Real,
+    /// Critical force F* (Table 2, or the suture limit), N.
     pub critical_n: Real,
+    /// Every segment.
     pub segments: Vec<CheckSegment>,
 }
 
 /// A leaflet in the `check` document: the derived stiffnesses.
 #[derive(Serialize)]
 pub struct CheckLeaflet {
+    /// Number of links.
     pub links: usize,
+    /// Thickness, mm.
     pub thickness_mm: Real,
+    /// Modulus, MPa.
     pub modulus_mpa: Real,
+    /// Rest length of each link, mm.
     pub link_rest_mm: Vec<Real>,
     /// k_a = E t w / L0 per link, N/mm.
     pub link_stiffness_n_per_mm: Vec<Real>,
@@ -215,17 +260,29 @@ pub struct CheckLeaflet {
 /// The `check` document.
 #[derive(Serialize)]
 pub struct CheckJson {
+    /// Case name.
     pub case: String,
+    /// converged, flail, not_converged or invalid.
     pub status: String,
+    /// Free text of the case.
     pub description: String,
+    /// Slice width, mm.
     pub width_mm: Real,
+    /// Cardiac period, s.
     pub period_s: Real,
+    /// Peak transmitral pressure, mmHg.
     pub peak_mmhg: Real,
+    /// Every named point, [x, y] in mm.
     pub points: Points,
+    /// Derived leaflet stiffnesses, by leaflet.
     pub leaflets: std::collections::BTreeMap<String, CheckLeaflet>,
+    /// Every chorda.
     pub chordae: Vec<CheckChorda>,
+    /// Critical force F* (Table 2, or the suture limit), N.
     pub critical_n: std::collections::BTreeMap<String, Real>,
+    /// The case has a [plan] section.
     pub has_plan: bool,
+    /// The case has an [expected] section.
     pub has_expected: bool,
 }
 
@@ -334,22 +391,32 @@ pub fn failure_line(case: &Case, status: &Status, residual: Real) -> String {
 /// A rupture event in the cycle JSON.
 #[derive(Serialize)]
 pub struct EventJson {
+    /// Time, s.
     pub t_s: Real,
+    /// Chorda name.
     pub chorda: String,
+    /// Tension, N.
     pub force_n: Real,
+    /// Critical force F* (Table 2, or the suture limit), N.
     pub critical_n: Real,
 }
 
 /// The summary of a cycle: the static summary's fields plus energy.
 #[derive(Serialize)]
 pub struct CycleSummaryJson {
+    /// Largest chorda force, N.
     pub peak_force_n: Real,
+    /// The chorda carrying it.
     pub peak_chorda: String,
     /// Extension: time of the peak force, s.
     pub peak_t_s: Real,
+    /// Largest F / F*.
     pub max_utilisation: Real,
+    /// Coefficient of variation of the loaded chordae's peak forces.
     pub cv: Real,
+    /// Coaptation length, mm.
     pub coaptation_mm: Real,
+    /// Prolapse above the hinge line, mm.
     pub prolapse_mm: Real,
     /// Extension: work of the pressure on the leaflets over the cycle, mJ.
     pub work_pressure_mj: Real,
@@ -362,24 +429,36 @@ pub struct CycleSummaryJson {
 /// The `simulate --cycle` document.
 #[derive(Serialize)]
 pub struct CycleJson {
+    /// Case name.
     pub case: String,
+    /// mechanical or kinematic.
     pub mode: String,
+    /// converged, flail, not_converged or invalid.
     pub status: String,
+    /// Extension: why the run failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub detail: Option<String>,
+    /// Extension: the node a failure names.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub node: Option<String>,
     /// Extension: time of the step that failed, s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub failed_at_s: Option<Real>,
+    /// Largest force imbalance at a free node, N.
     pub residual_n: Real,
+    /// Solver iterations.
     pub iterations: usize,
+    /// Solver path.
     pub method: String,
+    /// Time step, s.
     pub dt_s: Real,
+    /// Every n-th step kept.
     pub every: usize,
     /// Converged frames only (a failed run keeps those before its failure).
     pub frames: Vec<FrameJson>,
+    /// Rupture events.
     pub events: Vec<EventJson>,
+    /// Summary (null unless converged).
     pub summary: Option<CycleSummaryJson>,
     /// Extension: tracks not used in this mode.
     pub ignored_tracks: Vec<String>,
@@ -467,23 +546,36 @@ pub fn cycle_csv(res: &crate::mechanics::cycle::CycleResult) -> String {
 /// A neochord of a plan.
 #[derive(Serialize)]
 pub struct NeoJson {
+    /// Papillary tip.
     pub anchor: String,
+    /// Leaflet node.
     pub attach: String,
+    /// Length, mm.
     pub length_mm: Real,
 }
 
 /// One plan.
 #[derive(Serialize)]
 pub struct PlanJson {
+    /// 1-based rank.
     pub rank: usize,
+    /// Every limit met.
     pub feasible: bool,
+    /// Neochordae.
     pub neochordae: Vec<NeoJson>,
+    /// Cut segments.
     pub cut: Vec<String>,
+    /// Largest chorda force, N.
     pub peak_force_n: Real,
+    /// The chorda carrying it.
     pub peak_chorda: String,
+    /// Largest F / F*.
     pub max_utilisation: Real,
+    /// Coefficient of variation of the loaded chordae's peak forces.
     pub cv: Real,
+    /// Coaptation length, mm.
     pub coaptation_mm: Real,
+    /// Prolapse above the hinge line, mm.
     pub prolapse_mm: Real,
     /// One neochord: [lo, hi] of its length; several: [-m, +m], the common
     /// margin around the chosen lengths; null when infeasible.
@@ -501,13 +593,17 @@ pub struct PlanJson {
 /// The `plan` document.
 #[derive(Serialize)]
 pub struct PlanDocJson {
+    /// Case name.
     pub case: String,
     /// Extension: the objective ranked by.
     pub objective: String,
+    /// Layouts evaluated.
     pub layouts_evaluated: usize,
     /// Extension: mechanical solves done.
     pub solves: usize,
+    /// Wall time, s.
     pub elapsed_s: Real,
+    /// Ranked plans.
     pub plans: Vec<PlanJson>,
 }
 
@@ -561,15 +657,25 @@ pub fn plan_doc(case: &Case, res: &crate::planner::PlanResult) -> PlanDocJson {
 /// One layout of `compare`.
 #[derive(Serialize)]
 pub struct CompareLayoutJson {
+    /// Name.
     pub name: String,
+    /// converged, flail, not_converged or invalid.
     pub status: String,
+    /// Every limit met.
     pub feasible: bool,
+    /// Largest chorda force, N.
     pub peak_force_n: Option<Real>,
+    /// The chorda carrying it.
     pub peak_chorda: String,
+    /// Largest F / F*.
     pub max_utilisation: Option<Real>,
+    /// Coefficient of variation of the loaded chordae's peak forces.
     pub cv: Option<Real>,
+    /// Coaptation length, mm.
     pub coaptation_mm: Option<Real>,
+    /// Prolapse above the hinge line, mm.
     pub prolapse_mm: Option<Real>,
+    /// What is violated.
     pub violations: Vec<String>,
     /// Extension: the force residual of the solve, N.
     pub residual_n: Real,
@@ -578,8 +684,11 @@ pub struct CompareLayoutJson {
 /// The `compare` document.
 #[derive(Serialize)]
 pub struct CompareJson {
+    /// Case name.
     pub case: String,
+    /// Wall time, s.
     pub elapsed_s: Real,
+    /// Layouts in input order.
     pub layouts: Vec<CompareLayoutJson>,
 }
 

@@ -1,0 +1,53 @@
+//! The planner's throughput. Targets on a 2-core machine:
+//! - `compare`: at least 2000 layouts per second on the reference valve;
+//! - `plan` on the regurgitation problem with up to 2 neochordae over 6
+//!   candidate nodes and 2 anchors: at most 1 s; up to 4: at most 10 s.
+
+use chordplan::case::{self, Side};
+use chordplan::planner::compare::{NamedLayout, compare};
+use chordplan::planner::{Layout, NeoSpec, PlanSettings, plan};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use std::hint::black_box;
+use std::path::Path;
+
+fn bench(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems");
+    // compare: 400 layouts of one or two neochordae on the intact valve.
+    let intact = case::load(&root.join("intact.toml")).unwrap();
+    let mut layouts = Vec::new();
+    let nodes = [(Side::AL, 8), (Side::AL, 9), (Side::AL, 10), (Side::PL, 6), (Side::PL, 7), (Side::PL, 8)];
+    for i in 0..400 {
+        let (s, k) = nodes[i % nodes.len()];
+        let mut neos = vec![NeoSpec { anchor: (i / 6) % 2, attach: (s, k), length_mm: 14.0 + (i % 37) as f64 * 0.2 }];
+        if i % 2 == 1 {
+            let (s2, k2) = nodes[(i + 3) % nodes.len()];
+            neos.push(NeoSpec { anchor: 1 - (i / 6) % 2, attach: (s2, k2), length_mm: 16.0 + (i % 23) as f64 * 0.25 });
+        }
+        layouts.push(NamedLayout { name: format!("L{i}"), layout: Layout { neos, cuts: Vec::new() } });
+    }
+    let mut g = c.benchmark_group("compare");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(layouts.len() as u64));
+    g.bench_function("reference_valve_400_layouts", |b| {
+        b.iter(|| black_box(compare(&intact, &layouts, false).0.len()))
+    });
+    g.finish();
+
+    let reg = case::load(&root.join("regurgitation-pl.toml")).unwrap();
+    let mut g = c.benchmark_group("plan");
+    g.sample_size(10);
+    g.bench_function("regurgitation_up_to_2_neochordae", |b| {
+        b.iter(|| black_box(plan(&reg, &PlanSettings::default()).unwrap().plans.len()))
+    });
+    let mut reg4 = reg.clone();
+    if let Some(p) = reg4.plan.as_mut() {
+        p.max_neochordae = 4;
+    }
+    g.bench_function("regurgitation_up_to_4_neochordae", |b| {
+        b.iter(|| black_box(plan(&reg4, &PlanSettings::default()).unwrap().plans.len()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
