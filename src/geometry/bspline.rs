@@ -237,7 +237,7 @@ impl BSpline {
         out.push(self.eval(0.0).0);
         for k in 1..count {
             let target = total * k as Real / count as Real;
-            let j = match ls.binary_search_by(|v| v.partial_cmp(&target).unwrap()) {
+            let j = match ls.binary_search_by(|v| v.total_cmp(&target)) {
                 Ok(j) => j.max(1),
                 Err(j) => j.clamp(1, ls.len() - 1),
             };

@@ -88,39 +88,28 @@ pub fn run(cases: &[case::Case], threads: Option<usize>) -> Vec<BenchCase> {
         let t0 = std::time::Instant::now();
         let res = plan(c, &settings);
         let elapsed = t0.elapsed().as_secs_f64();
+        let failed = |detail: String| BenchCase {
+            case: c.name.clone(),
+            best: None,
+            expected: e.best_peak_n,
+            rel_diff: None,
+            rel_tol: e.rel_tol,
+            elapsed_s: elapsed,
+            verdict: Verdict::Failed,
+            detail: Some(detail),
+        };
         let line = match res {
-            Err(err) => BenchCase {
-                case: c.name.clone(),
-                best: None,
-                expected: e.best_peak_n,
-                rel_diff: None,
-                rel_tol: e.rel_tol,
-                elapsed_s: elapsed,
-                verdict: Verdict::Failed,
-                detail: Some(err.to_string()),
-            },
+            Err(err) => failed(err.to_string()),
             Ok(r) => match r.plans.iter().find(|p| p.metrics.feasible) {
-                None => BenchCase {
-                    case: c.name.clone(),
-                    best: None,
-                    expected: e.best_peak_n,
-                    rel_diff: None,
-                    rel_tol: e.rel_tol,
-                    elapsed_s: elapsed,
-                    verdict: Verdict::Failed,
-                    detail: Some("no feasible plan".into()),
-                },
+                None => failed("no feasible plan".into()),
                 Some(p) => {
                     let best = p.metrics.peak_force_n;
                     BenchCase {
-                        case: c.name.clone(),
-                        best: Some(best),
-                        expected: e.best_peak_n,
                         rel_diff: Some((best - e.best_peak_n) / e.best_peak_n),
-                        rel_tol: e.rel_tol,
-                        elapsed_s: elapsed,
+                        best: Some(best),
                         verdict: verdict(best, e.best_peak_n, e.rel_tol),
                         detail: None,
+                        ..failed(String::new())
                     }
                 }
             },
