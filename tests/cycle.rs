@@ -219,3 +219,15 @@ fn motion_command_analyses_echo_frames() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad.csv:5"), "{err}");
 }
+
+/// A track that does not start at the case geometry: the chorda is at zero
+/// stress in the t = 0 positions (the paper's assumption), not in the file's.
+#[test]
+fn chordae_are_at_zero_stress_at_t0_even_off_the_geometry() {
+    let text = moving_pm_case("law = \"table1\"").replace("[[-3.0, -27.0], [-3.4, -28.6]", "[[-3.0, -28.0], [-3.4, -28.6]");
+    let c = case_from(&text);
+    let r = cycle::run(&c, Mode::Kinematic, &CycleSettings::default()).unwrap();
+    assert_eq!(r.report.status, Status::Converged);
+    assert!(r.steps[0].chorda_forces[0].abs() < 1e-12, "{}", r.steps[0].chorda_forces[0]);
+    assert!(r.steps.iter().map(|s| s.chorda_forces[0]).fold(0.0, f64::max) > 0.1);
+}

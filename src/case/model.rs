@@ -98,6 +98,9 @@ pub struct Segment {
     pub law: SegmentLaw,
     /// Cut by the surgeon: carries nothing.
     pub cut: bool,
+    /// The rest length was given (`rest_mm`, or a neochord's `length_mm`)
+    /// rather than taken from the geometry.
+    pub rest_given: bool,
 }
 
 /// A chorda: a tree of segments between ends and inner nodes.

@@ -610,7 +610,14 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
         return None;
     }
     let segments = (0..nseg)
-        .map(|k| Segment { from: ends[k].0, to: ends[k].1, rest_mm: rest[k], law: laws[k], cut: cut[k] })
+        .map(|k| Segment {
+            from: ends[k].0,
+            to: ends[k].1,
+            rest_mm: rest[k],
+            law: laws[k],
+            cut: cut[k],
+            rest_given: neo || c.rest_mm.is_some(),
+        })
         .collect();
     Some(Chorda {
         name: c.name.clone(),

@@ -425,8 +425,16 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
     let mut peak: (Real, Option<Frame>) = (-1.0, None);
 
     // t = 0: zero stress; the static balance at the t = 0 positions and
-    // pressure (instantaneous law).
+    // pressure (instantaneous law). Tracks that do not start at the case
+    // geometry: a segment whose rest length comes from the geometry is at
+    // zero stress in the t = 0 positions instead (the paper's assumption).
     r.motion.apply(0.0, &mut r.x);
+    if r.x.iter().zip(&r.net.ref_pos).any(|(a, b)| (a - b).norm() > 1e-9) {
+        let x0 = r.x.clone();
+        for s in r.net.segments.iter_mut().filter(|s| !s.rest_given) {
+            s.rest = (x0[s.b as usize] - x0[s.a as usize]).norm();
+        }
+    }
     if mode == Mode::Mechanical {
         if let Some(node) = mechanical::unheld_leaflet(&r.net) {
             return Ok(failed(r, Status::Flail { node }, 0.0, frames, steps, events, ignored_tracks));

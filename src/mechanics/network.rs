@@ -52,6 +52,8 @@ pub struct ChordSeg {
     pub law: SegmentLaw,
     /// False when cut or when its chorda is ruptured.
     pub active: bool,
+    /// The rest length was given, not taken from the geometry.
+    pub rest_given: bool,
 }
 
 /// A chorda as the network reports it.
@@ -305,7 +307,16 @@ impl Network {
                         }
                     }
                 }
-                segments.push(ChordSeg { chorda: ci, index: k, a, b, rest: s.rest_mm, law: s.law, active });
+                segments.push(ChordSeg {
+                    chorda: ci,
+                    index: k,
+                    a,
+                    b,
+                    rest: s.rest_mm,
+                    law: s.law,
+                    active,
+                    rest_given: s.rest_given,
+                });
             }
             chordae.push(ChordaInfo {
                 name: c.name.clone(),
@@ -430,6 +441,7 @@ impl Network {
             rest: length_mm,
             law: SegmentLaw::Linear { c },
             active: true,
+            rest_given: true,
         });
         self.chordae.push(ChordaInfo {
             name,

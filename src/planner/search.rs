@@ -369,6 +369,7 @@ pub fn apply_layout(case: &Case, lay: &Layout) -> Case {
                 from: PointRef::Papillary(n.anchor),
                 to: PointRef::Leaflet { side: n.attach.0, node: n.attach.1 },
                 rest_mm: n.length_mm,
+                rest_given: true,
                 law: SegmentLaw::Linear { c: s.stiffness(n.length_mm) },
                 cut: false,
             }],
