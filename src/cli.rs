@@ -6,7 +6,7 @@
 use anyhow::{Context, Result};
 use chordplan::case::{self, Case, CaseError};
 use chordplan::mechanics::Mode;
-use chordplan::mechanics::cycle::{self, CycleError, CycleSettings};
+use chordplan::mechanics::cycle::{self, CycleSettings};
 use chordplan::mechanics::simulate::{self, Outcome};
 use chordplan::report::{self, json, svg, table};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -282,15 +282,14 @@ fn run_cycle(
     let settings = CycleSettings { dt_s: dt_ms * 1e-3, every };
     let res = match cycle::run(c, mode, &settings) {
         Ok(r) => r,
-        Err(e @ (CycleError::Waveform(_) | CycleError::Settings(_))) => {
-            return Err(InvalidInput(format!("{}: {e}", c.source.display())).into());
-        }
         Err(e) => return Err(InvalidInput(format!("{}: {e}", c.source.display())).into()),
     };
-    for t in &res.ignored_tracks {
+    if !res.ignored_tracks.is_empty() {
         eprintln!(
-            "warning: track of `{t}` is not used in the {} mode (the point is not prescribed there)",
-            mode.as_str()
+            "warning: {} track(s) not used in the {} mode, where those points are not prescribed: {}",
+            res.ignored_tracks.len(),
+            mode.as_str(),
+            res.ignored_tracks.join(", ")
         );
     }
     let doc = json::cycle_json(c, &res, settings.dt_s, every);

@@ -224,7 +224,8 @@ fn motion_command_analyses_echo_frames() {
 /// stress in the t = 0 positions (the paper's assumption), not in the file's.
 #[test]
 fn chordae_are_at_zero_stress_at_t0_even_off_the_geometry() {
-    let text = moving_pm_case("law = \"table1\"").replace("[[-3.0, -27.0], [-3.4, -28.6]", "[[-3.0, -28.0], [-3.4, -28.6]");
+    let text =
+        moving_pm_case("law = \"table1\"").replace("[[-3.0, -27.0], [-3.4, -28.6]", "[[-3.0, -28.0], [-3.4, -28.6]");
     let c = case_from(&text);
     let r = cycle::run(&c, Mode::Kinematic, &CycleSettings::default()).unwrap();
     assert_eq!(r.report.status, Status::Converged);

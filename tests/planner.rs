@@ -253,3 +253,43 @@ fn plan_with_cycle_recheck_and_svg() {
     let o = run(&["plan", problems().join("intact.toml").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "a case without [plan] is an input error");
 }
+
+/// Every objective runs and ranks feasible plans by its own value; pareto
+/// puts the non-dominated (peak, cv) plans first.
+#[test]
+fn every_objective_ranks_by_its_value() {
+    let dir = scratch("planner_objectives");
+    let base = std::fs::read_to_string(problems().join("regurgitation-pl.toml")).unwrap();
+    for obj in ["utilisation", "uniform", "weighted", "pareto"] {
+        let text = base.replace(
+            "objective = \"peak\"",
+            &format!("objective = \"{obj}\"\nweights = {{ peak = 1.0, uniform = 0.5 }}"),
+        );
+        let case = dir.join(format!("{obj}.toml"));
+        std::fs::write(&case, text).unwrap();
+        let (code, v) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--top", "20"]);
+        assert_eq!(code, Some(0), "{obj}");
+        assert_eq!(v["objective"], obj);
+        let plans: Vec<&Value> = v["plans"].as_array().unwrap().iter().filter(|p| p["feasible"] == true).collect();
+        assert!(plans.len() >= 3, "{obj}");
+        let value = |p: &Value| match obj {
+            "utilisation" => p["max_utilisation"].as_f64().unwrap(),
+            "uniform" => p["cv"].as_f64().unwrap(),
+            "weighted" => p["peak_force_n"].as_f64().unwrap() + 0.5 * p["cv"].as_f64().unwrap(),
+            _ => p["peak_force_n"].as_f64().unwrap(),
+        };
+        if obj == "pareto" {
+            let front: Vec<&&Value> = plans.iter().take_while(|p| p["pareto"] == true).collect();
+            assert!(!front.is_empty());
+            // On the front, a lower peak comes with a higher cv.
+            for w in front.windows(2) {
+                assert!(value(w[0]) <= value(w[1]) && w[0]["cv"].as_f64() >= w[1]["cv"].as_f64(), "{w:?}");
+            }
+        } else {
+            for w in plans.windows(2) {
+                assert!(value(w[0]) <= value(w[1]) + 1e-12, "{obj}: {} then {}", value(w[0]), value(w[1]));
+            }
+            assert!((plans[0]["objective_value"].as_f64().unwrap() - value(plans[0])).abs() < 1e-9);
+        }
+    }
+}
