@@ -414,7 +414,7 @@ mod tests {
         assert_eq!(e.line(), Some(line), "{msg}");
         assert!(msg.starts_with(&format!("frames/case.csv:{line}: ")), "{msg}");
         assert!(msg.contains(needle), "`{needle}` not in: {msg}");
-        e.problem().unwrap().clone()
+        e.problem().unwrap().clone() // ok: test
     }
 
     const GOOD: &str = "\
@@ -435,7 +435,7 @@ t_s, point, x_mm, y_mm
 
     #[test]
     fn reads_a_good_file() {
-        let f = parse(GOOD, Some(0.91)).unwrap();
+        let f = parse(GOOD, Some(0.91)).unwrap(); // ok: test
         assert_eq!(f.points, ["AL:0", "AL:1", "PMA"]);
         assert_eq!(f.times_s, [0.0, 0.07, 0.14]);
         assert_eq!(f.xy_mm.len(), 3);
@@ -443,19 +443,19 @@ t_s, point, x_mm, y_mm
         assert_eq!(f.xy_mm[1][0], Vec2::new(-13.9, 0.1));
         assert_eq!(f.xy_mm[1][1], Vec2::new(-9.8, -2.2));
         assert_eq!(f.xy_mm[0][2], Vec2::new(-3.0, -27.0));
-        assert_eq!(f.positions("PMA").unwrap()[2], Vec2::new(-3.2, -26.7));
+        assert_eq!(f.positions("PMA").unwrap()[2], Vec2::new(-3.2, -26.7)); // ok: test
         assert!(f.to_string().starts_with("3 frames of 3 points"));
     }
 
     #[test]
     fn reads_a_file_from_disk_and_reports_io_errors() {
         let dir = std::env::temp_dir().join(format!("chordplan-frames-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::create_dir_all(&dir).unwrap(); // ok: test
         let p = dir.join("f.csv");
-        std::fs::write(&p, GOOD).unwrap();
-        let f = read_frames(&p, None).unwrap();
+        std::fs::write(&p, GOOD).unwrap(); // ok: test
+        let f = read_frames(&p, None).unwrap(); // ok: test
         assert_eq!(f.times_s.len(), 3);
-        std::fs::remove_file(&p).unwrap();
+        std::fs::remove_file(&p).unwrap(); // ok: test
         let e = read_frames(&p, None).unwrap_err();
         assert!(matches!(e, FramesError::Io { .. }));
         assert!(e.to_string().contains("cannot read"), "{e}");
@@ -464,7 +464,7 @@ t_s, point, x_mm, y_mm
 
     #[test]
     fn single_frame_and_crlf() {
-        let f = parse("t_s,point,x_mm,y_mm\r\n0.1,PMA,1,2\r\n0.1,AL:0,3,4\r\n", None).unwrap();
+        let f = parse("t_s,point,x_mm,y_mm\r\n0.1,PMA,1,2\r\n0.1,AL:0,3,4\r\n", None).unwrap(); // ok: test
         assert_eq!(f.times_s, [0.1]);
         assert_eq!(f.points, ["PMA", "AL:0"]);
     }
@@ -561,15 +561,15 @@ t_s, point, x_mm, y_mm
             text += &format!("{t},E,{},{}\n", 3.0 * w.cos(), 3.0 * w.sin());
             text += &format!("{t},H,1.0,2.0\n");
         }
-        let f = parse(&text, None).unwrap();
+        let f = parse(&text, None).unwrap(); // ok: test
         assert_eq!(f.times_s.len(), 14);
-        let tr = f.track("E", p).unwrap().unwrap();
+        let tr = f.track("E", p).unwrap().unwrap(); // ok: test
         for k in 0..n {
             let t = k as Real * 0.07;
             assert!((tr.eval(t) - f.xy_mm[k][0]).norm() < 1e-12);
         }
         assert!((tr.eval(0.3).norm() - 3.0).abs() < 1e-2);
-        let h = f.track("H", p).unwrap().unwrap();
+        let h = f.track("H", p).unwrap().unwrap(); // ok: test
         assert!((h.eval(0.5) - Vec2::new(1.0, 2.0)).norm() < 1e-12);
         assert!(f.track("nope", p).is_none());
         // A period shorter than the frames is a typed error, not a panic.
