@@ -5,7 +5,7 @@
 use chordplan::case;
 use chordplan::mechanics::kinematic;
 use chordplan::mechanics::network::{Mode, Network, Workspace};
-use chordplan::{MMHG_TO_N_PER_MM2, Vec2};
+use chordplan::Vec2;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
@@ -23,7 +23,6 @@ fn bench(c: &mut Criterion) {
             x0[g as usize] = mech.x[g as usize];
         }
     }
-    let _ = MMHG_TO_N_PER_MM2;
     let mut ws = Workspace::new(&net);
     let mut x = x0.clone();
     let rep = kinematic::solve(&net, &mut x, false, &mut ws);

@@ -7,7 +7,7 @@ use super::network::{FIXED, Mode, Network, Workspace};
 use super::newton::{self, NewtonSettings, NewtonStatus};
 use super::status::{SolveReport, Status};
 use crate::{Real, Vec2};
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 /// The paper's linear initial guess (4.7) generalised to any tree: each
 /// inner node at the stiffness-weighted mean of its neighbours,
@@ -127,6 +127,5 @@ pub fn solve(net: &Network, x: &mut [Vec2], warm: bool, ws: &mut Workspace) -> S
         NewtonStatus::NonFinite(g) => Status::NonFinite { node: net.names[g as usize].clone() },
         other => Status::NotConverged { reason: format!("newton: {other:?}") },
     };
-    let _ = DVector::<Real>::zeros(0);
     SolveReport { status, iterations: rep.iterations, residual_n: rep.residual_n, method: "newton" }
 }

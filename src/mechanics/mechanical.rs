@@ -9,7 +9,6 @@
 use super::network::{FIXED, Mode, Network, Workspace};
 use super::newton::{self, NewtonSettings, NewtonStatus};
 use super::{SolveReport, Status};
-use crate::case::ChordaKind;
 use crate::{Real, Vec2};
 
 /// A joint that folds by more than this (rad) from its reference angle is
@@ -160,7 +159,6 @@ fn continuation(
     let mut lam: Real = 0.0;
     let mut step: Real = 1.0;
     let mut iters = 0;
-    let mut last = (NewtonStatus::Converged, 0.0);
     loop {
         let target = (lam + step).min(1.0);
         x.copy_from_slice(&good);
@@ -186,10 +184,9 @@ fn continuation(
             }
             step = (step * 2.0).min(1.0);
         } else {
-            last = (rep.status, rep.residual_n);
             step *= 0.5;
             if step < MIN_STEP {
-                let (st, res) = last;
+                let (st, res) = (rep.status, rep.residual_n);
                 return failure(
                     net,
                     x,
@@ -200,7 +197,6 @@ fn continuation(
                 );
             }
         }
-        let _ = &last;
     }
 }
 
@@ -216,12 +212,10 @@ pub fn resolve_warm(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace)
             method: "topology",
         };
     }
-    let start: Vec<Vec2> = x.to_vec();
     let rep = newton::solve(net, x, dp, &settings(), ws);
     if rep.status == NewtonStatus::Converged {
         return accept(net, x, rep.iterations, rep.residual_n, "warm");
     }
-    let _ = start;
     for (g, p) in x.iter_mut().enumerate() {
         if net.dof[g] != FIXED {
             *p = net.ref_pos[g];
@@ -230,9 +224,4 @@ pub fn resolve_warm(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace)
     let mut r = solve_from_rest(net, x, dp, ws);
     r.iterations += rep.iterations;
     r
-}
-
-/// Whether a chorda kind is a neochord (helper for planners).
-pub fn is_neochord(k: ChordaKind) -> bool {
-    k == ChordaKind::Neochord
 }

@@ -1,7 +1,7 @@
 //! Newton-Raphson with the analytic Jacobian, a capped step and a
 //! backtracking (Armijo) line search on the merit |r|²/2.
 
-use super::network::{FIXED, Network, Workspace, max_node_norm};
+use super::network::{FIXED, Network, Workspace};
 use crate::{Real, Vec2};
 
 /// Newton iterations that use the slack band in their matrix.
@@ -161,7 +161,6 @@ pub fn solve(net: &Network, x: &mut [Vec2], dp: Real, s: &NewtonSettings, ws: &m
         ws.slack_band = it < BAND_ITERATIONS;
         res = net.assemble(x, dp, true, ws);
         ws.slack_band = false;
-        let _ = max_node_norm;
     }
 }
 
