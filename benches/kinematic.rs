@@ -2,10 +2,10 @@
 //! chordae, two of them branched, with the leaflets lifted as at peak
 //! systole so that every chorda is stretched. Target: <= 20 us per solve.
 
+use chordplan::Vec2;
 use chordplan::case;
 use chordplan::mechanics::kinematic;
 use chordplan::mechanics::network::{Mode, Network, Workspace};
-use chordplan::Vec2;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 use std::path::Path;
