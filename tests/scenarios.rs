@@ -241,3 +241,27 @@ fn warm_resolve_matches_cold_solve() {
     }
     assert!(rep.iterations <= 6, "warm start took {} iterations", rep.iterations);
 }
+
+/// Regression: a posterior leaflet whose chordae are all 4 mm slack at rest
+/// has an equilibrium (it swings up until they engage), but the swing is a
+/// zero-stiffness mode: Newton's capped steps crawl along it. With 40
+/// iterations per load step the solve stalled and was reported as flail;
+/// it now converges, with the leaflet prolapsing.
+#[test]
+fn leaflet_with_all_chordae_slack_swings_until_they_engage() {
+    let mut text = std::fs::read_to_string(problems().join("intact.toml")).unwrap();
+    let c0 = case_from(&text);
+    for name in ["P-marg-1", "P-marg-2", "P-marg-3", "P-basal"] {
+        let ch = c0.chordae.iter().find(|c| c.name == name).unwrap();
+        let rest: Vec<String> = ch.segments.iter().map(|s| format!("{}", s.rest_mm + 4.0)).collect();
+        text = text
+            .replace(&format!("name = \"{name}\"\n"), &format!("name = \"{name}\"\nrest_mm = [{}]\n", rest.join(", ")));
+    }
+    let c = case_from(&text);
+    let o = simulate::static_solve(&c, Mode::Mechanical);
+    assert_eq!(o.report.status, Status::Converged, "{:?}", o.report);
+    assert!(o.report.residual_n < 1e-9);
+    let s = o.summary.unwrap();
+    assert!(s.prolapse_mm > 2.0, "prolapse {}", s.prolapse_mm);
+    assert!(force(&o.frames[0], "P-marg-3") > 0.01 || force(&o.frames[0], "P-marg-1") > 0.01);
+}

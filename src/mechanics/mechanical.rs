@@ -87,7 +87,7 @@ fn leaflet_all_slack(net: &Network, x: &[Vec2], side: usize) -> bool {
 /// next (measured: 12 of 40 neochord lengths 0.01 mm apart flipped branch
 /// with 2 mm steps, none with 0.5 mm).
 fn settings() -> NewtonSettings {
-    NewtonSettings { max_iter: 40, max_step_mm: 0.5, ..NewtonSettings::default() }
+    NewtonSettings { max_iter: 200, max_step_mm: 0.5, ..NewtonSettings::default() }
 }
 
 fn failure(net: &Network, x: &[Vec2], st: &NewtonStatus, iters: usize, res: Real, what: &str) -> SolveReport {

@@ -127,6 +127,19 @@ pub fn solve(net: &Network, x: &mut [Vec2], dp: Real, s: &NewtonSettings, ws: &m
                 accepted = true;
                 break;
             }
+            // A capped step along a zero-stiffness mode, e.g. a leaflet
+            // whose chordae are all slack turning about its hinge, leaves
+            // the residual (nearly) unchanged until the chordae engage:
+            // accept such flat steps so that the leaflet can travel there.
+            if alpha == 1.0
+                && cap < 1.0
+                && r_trial.is_finite()
+                && phi <= phi0 * (1.0 + 1e-9)
+                && !crosses(net, x, &ws.trial)
+            {
+                accepted = true;
+                break;
+            }
             alpha *= 0.5;
             if alpha < s.min_alpha {
                 break;
