@@ -232,3 +232,17 @@ fn chordae_are_at_zero_stress_at_t0_even_off_the_geometry() {
     assert!(r.steps[0].chorda_forces[0].abs() < 1e-12, "{}", r.steps[0].chorda_forces[0]);
     assert!(r.steps.iter().map(|s| s.chorda_forces[0]).fold(0.0, f64::max) > 0.1);
 }
+
+/// Regression: with the annulus moving while the pressure is zero, warm
+/// starts left the unloaded leaflets behind their hinges and they drifted;
+/// the onset of systole then failed. The predictor carries each leaflet
+/// with its hinge, and the mechanical cycle of the echo case converges.
+#[test]
+fn mechanical_cycle_with_a_moving_annulus() {
+    let c = case::load(&problems().join("echo-healthy.toml")).unwrap();
+    let r = cycle::run(&c, Mode::Mechanical, &CycleSettings { dt_s: 1e-3, every: 100 }).unwrap();
+    assert_eq!(r.report.status, Status::Converged, "{:?} at {:?}", r.report, r.failed_at_s);
+    assert!(r.ignored_tracks.len() == 18);
+    let peak = r.steps.iter().flat_map(|s| s.chorda_forces.iter()).cloned().fold(0.0, f64::max);
+    assert!(peak > 0.3 && peak < 1.0, "{peak}");
+}

@@ -226,6 +226,9 @@ impl Runner<'_> {
     fn advance(&mut self, t0: Real, t1: Real, depth: u32) -> Result<(), SolveReport> {
         let x0 = self.x.clone();
         self.motion.apply(t1, &mut self.x);
+        if self.net.mode == Mode::Mechanical {
+            self.predict(&x0);
+        }
         self.net.visco = Some(ViscoStep { h: t1 - t0, state: self.state.clone() });
         let dp1 = self.dp(t1);
         let start = self.x.clone();
@@ -375,6 +378,33 @@ impl Runner<'_> {
         let x0 = prestep.0;
         self.commit(t0, t1, &x0);
         Ok(())
+    }
+
+    /// Predictor for the free nodes of a step: each leaflet moves with its
+    /// hinge and the inner nodes with the mean of the papillary tips. The
+    /// rigid motion of a leaflet about its free hinge costs nothing, so a
+    /// warm start that leaves the free nodes behind lets an unloaded leaflet
+    /// drift (with the pressure at zero and the hinges moving, the onset of
+    /// systole then failed).
+    fn predict(&mut self, x0: &[Vec2]) {
+        let net = &self.net;
+        let mut pm = Vec2::zeros();
+        for &g in &net.papillary_nodes {
+            pm += self.x[g as usize] - x0[g as usize];
+        }
+        if !net.papillary_nodes.is_empty() {
+            pm /= net.papillary_nodes.len() as Real;
+        }
+        for &g in &net.free_nodes {
+            self.x[g as usize] = x0[g as usize] + pm;
+        }
+        for side in 0..2 {
+            let nodes = &net.leaflet_nodes[side];
+            let shift = self.x[nodes[0] as usize] - x0[nodes[0] as usize];
+            for &g in &nodes[1..] {
+                self.x[g as usize] = x0[g as usize] + shift;
+            }
+        }
     }
 
     fn frame(&self, t: Real) -> Frame {
