@@ -17,6 +17,7 @@
 pub mod analysis;
 pub mod case;
 pub mod circulation;
+mod disjoint;
 pub mod geometry;
 pub mod mechanics;
 pub mod planner;

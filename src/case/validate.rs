@@ -8,6 +8,7 @@ use super::error::{CaseError, Issue};
 use super::model::*;
 use super::schema::*;
 use super::spans::{FieldPath, SpanIndex};
+use crate::disjoint::DisjointSets;
 use crate::geometry::resample_leaflet;
 use crate::tissue::{SegmentLaw, Suture, TissueState, critical_force, table1::FiveParams};
 use crate::{Real, Vec2};
@@ -68,17 +69,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Case, CaseError> {
     let spans = SpanIndex::new(text);
     let raw: RawCase = match toml::from_str(text) {
         Ok(r) => r,
-        Err(e) => {
-            let (line, fpath) = match e.span() {
-                // A missing top-level field is reported at the start of the
-                // document: it belongs to the file, not to its first key.
-                Some(s) if s.start == 0 && e.message().starts_with("missing field") => (None, "(file)".to_string()),
-                Some(s) => (Some(spans.line_of_offset(s.start)), spans.path_at(&s).to_string()),
-                None => (None, "(file)".to_string()),
-            };
-            let msg = e.message().trim().replace('\n', " ");
-            return Err(CaseError::single(path, fpath, line, msg));
-        }
+        Err(e) => return Err(toml_error(&spans, &e, path)),
     };
     let mut ctx = Ctx::new(&spans);
     let case = build(&raw, path, &mut ctx);
@@ -91,6 +82,19 @@ pub fn parse(text: &str, path: &Path) -> Result<Case, CaseError> {
         ctx.err(&FieldPath::root(), "invalid case");
     }
     Err(CaseError { file: path.to_path_buf(), issues: ctx.issues })
+}
+
+/// A TOML parse or schema error as a [`CaseError`] naming the file, the
+/// field at the error's span and its line (used for case and layouts files).
+pub(crate) fn toml_error(spans: &SpanIndex, e: &toml::de::Error, path: &Path) -> CaseError {
+    let (line, fpath) = match e.span() {
+        // A missing top-level field is reported at the start of the
+        // document: it belongs to the file, not to its first key.
+        Some(s) if s.start == 0 && e.message().starts_with("missing field") => (None, "(file)".to_string()),
+        Some(s) => (Some(spans.line_of_offset(s.start)), spans.path_at(&s).to_string()),
+        None => (None, "(file)".to_string()),
+    };
+    CaseError::single(path, fpath, line, e.message().trim().replace('\n', " "))
 }
 
 fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
@@ -395,26 +399,14 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
             verts.len() - 1
         }
     };
-    let mut parent: Vec<usize> = Vec::new();
-    fn find(parent: &mut [usize], mut i: usize) -> usize {
-        while parent[i] != i {
-            parent[i] = parent[parent[i]];
-            i = parent[i];
-        }
-        i
-    }
+    let mut sets = DisjointSets::default();
     let mut degree: BTreeMap<usize, usize> = BTreeMap::new();
     for (k, (a, b)) in ends.iter().enumerate() {
         let ia = vid(&mut verts, *a);
         let ib = vid(&mut verts, *b);
-        while parent.len() < verts.len() {
-            parent.push(parent.len());
-        }
-        let (ra, rb) = (find(&mut parent, ia), find(&mut parent, ib));
-        if ra == rb {
+        sets.grow(verts.len());
+        if !sets.union(ia, ib) {
             ctx.err(&sp.idx(k), "this segment closes a cycle: a chorda must be a tree");
-        } else {
-            parent[ra] = rb;
         }
         if let PointRef::Inner(i) = a {
             *degree.entry(*i).or_default() += 1;
@@ -437,12 +429,12 @@ fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut Ctx) -> Opt
     let mut anchored: HashSet<usize> = HashSet::new();
     for (i, v) in verts.iter().enumerate() {
         if !matches!(v, PointRef::Inner(_)) {
-            anchored.insert(find(&mut parent, i));
+            anchored.insert(sets.find(i));
         }
     }
     for (i, v) in verts.iter().enumerate() {
         if let PointRef::Inner(k) = v
-            && !anchored.contains(&find(&mut parent, i))
+            && !anchored.contains(&sets.find(i))
         {
             ctx.err(
                 &p.key("inner_mm").key(&inner[*k].0),

@@ -186,7 +186,7 @@ fn pressure_forces(net: &Network, case: &Case, x: &[Vec2], dp: Real, out: &mut V
     let w = case.slice.width_mm;
     for side in Side::BOTH {
         let i = side as usize;
-        let sign = if hx[i] < hx[1 - i] || (hx[i] == hx[1 - i] && i == 0) { 1.0 } else { -1.0 };
+        let sign = super::network::atrial_normal_sign(hx, side);
         let nodes = &net.leaflet_nodes[i];
         for wn in nodes.windows(2) {
             let d = x[wn[1] as usize] - x[wn[0] as usize];

@@ -23,27 +23,14 @@ const MIN_STEP: Real = 1.0 / 4096.0;
 /// leaflet other than its hinge. Returns the free-edge node of a leaflet
 /// that no chorda holds (no static equilibrium under a follower load).
 pub fn unheld_leaflet(net: &Network) -> Option<String> {
-    let n = net.names.len();
-    // Union-find over active segments.
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], mut i: usize) -> usize {
-        while p[i] != i {
-            p[i] = p[p[i]];
-            i = p[i];
-        }
-        i
-    }
+    let mut sets = crate::disjoint::DisjointSets::new(net.names.len());
     for s in net.segments.iter().filter(|s| s.active) {
-        let (a, b) = (find(&mut parent, s.a as usize), find(&mut parent, s.b as usize));
-        parent[a] = b;
+        sets.union(s.a as usize, s.b as usize);
     }
-    let pm_roots: Vec<usize> = net.papillary_nodes.iter().map(|&g| find(&mut parent, g as usize)).collect();
+    let pm_roots: Vec<usize> = net.papillary_nodes.iter().map(|&g| sets.find(g as usize)).collect();
     for side in 0..2 {
         let nodes = &net.leaflet_nodes[side];
-        let held = nodes[1..].iter().any(|&g| {
-            let r = find(&mut parent, g as usize);
-            pm_roots.contains(&r)
-        });
+        let held = nodes[1..].iter().any(|&g| pm_roots.contains(&sets.find(g as usize)));
         if !held {
             return Some(net.names[*nodes.last().unwrap() as usize].clone());
         }

@@ -32,6 +32,16 @@ impl Mode {
     }
 }
 
+/// +1 when the atrial normal of `side`'s links is its tangent (hinge to free
+/// edge) turned counter-clockwise, -1 when clockwise: the leaflet whose
+/// hinge has the smaller x turns counter-clockwise (model.md, "Pressure").
+/// `hinge_x` holds the hinges' x, AL then PL.
+pub fn atrial_normal_sign(hinge_x: [Real; 2], side: Side) -> Real {
+    let me = hinge_x[side as usize];
+    let other = hinge_x[side.other() as usize];
+    if me < other || (me == other && side == Side::AL) { 1.0 } else { -1.0 }
+}
+
 /// Sentinel of a prescribed node in [`Network::dof`].
 pub const FIXED: u32 = u32::MAX;
 
@@ -343,11 +353,7 @@ impl Network {
                 for &g in &ids[1..] {
                     free[g as usize] = true;
                 }
-                // The leaflet whose hinge has the smaller x turns its tangent
-                // counter-clockwise toward the atrium (model.md).
-                let me = hinge_x[side as usize];
-                let other = hinge_x[side.other() as usize];
-                let normal_sign = if me < other || (me == other && side == Side::AL) { 1.0 } else { -1.0 };
+                let normal_sign = atrial_normal_sign(hinge_x, side);
                 let e = l.modulus_mpa;
                 let t = l.thickness_mm;
                 let rests: Vec<Real> = l.nodes.windows(2).map(|w| (w[1] - w[0]).norm()).collect();

@@ -58,13 +58,7 @@ pub fn load_layouts(path: &Path, case: &Case) -> Result<Vec<NamedLayout>, CaseEr
 /// Parses layouts text; errors name the file, the field and the line.
 pub fn parse_layouts(text: &str, path: &Path, case: &Case) -> Result<Vec<NamedLayout>, CaseError> {
     let spans = SpanIndex::new(text);
-    let raw: RawLayouts = toml::from_str(text).map_err(|e| {
-        let (line, p) = match e.span() {
-            Some(s) => (Some(spans.line_of_offset(s.start)), spans.path_at(&s).to_string()),
-            None => (None, "(file)".into()),
-        };
-        CaseError::single(path, p, line, e.message().trim().replace('\n', " "))
-    })?;
+    let raw: RawLayouts = toml::from_str(text).map_err(|e| crate::case::validate::toml_error(&spans, &e, path))?;
     let mut issues = Vec::new();
     let mut err =
         |p: &FieldPath, m: String| issues.push(Issue { path: p.to_string(), line: spans.line_of(p), message: m });
