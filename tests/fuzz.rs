@@ -55,7 +55,7 @@ fn mutate(text: &str, ops: &[(u8, usize, f64)]) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(20261213), .. ProptestConfig::default() })]
 
     #[test]
     fn mutated_cases_never_panic(

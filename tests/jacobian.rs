@@ -44,7 +44,7 @@ fn intact() -> case::Case {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, .. ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(20261213), .. ProptestConfig::default() })]
 
     /// Mechanical mode, random displacements of every free node and a random
     /// pressure: links, bending, chordae and the follower load.
