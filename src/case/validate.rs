@@ -1105,14 +1105,15 @@ fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option
     Some(plan)
 }
 
-/// Most Monte Carlo samples per plan a case may ask for.
-pub const MAX_MC_SAMPLES: i64 = 100_000;
-
 fn build_uncertainty(u: &RawUncertainty, p: &FieldPath, ctx: &mut Ctx) -> Uncertainty {
     let mut out = Uncertainty::default();
     if let Some(n) = u.samples {
-        if !(0..=MAX_MC_SAMPLES).contains(&n) {
-            ctx.err(&p.key("samples"), format!("{n} is out of range: expected 0 to {MAX_MC_SAMPLES} samples"));
+        let max = super::limits::MAX_MC_SAMPLES as i64;
+        if !(0..=max).contains(&n) {
+            ctx.err(
+                &p.key("samples"),
+                format!("{n} is out of range: expected 0 to {max} samples (the limit, docs/limits.md)"),
+            );
         } else {
             out.samples = n as usize;
         }
