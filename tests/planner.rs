@@ -551,3 +551,34 @@ fn every_objective_ranks_by_its_value() {
         }
     }
 }
+
+/// Without a Monte Carlo (`--samples 0`) the reported lengths are moved
+/// off the edges of their windows inside the tie band: every neochord of a
+/// feasible plan whose window is wider than 0.5 mm keeps at least one band
+/// step (0.25 mm) from both edges, or a quarter of the window.
+#[test]
+fn nominal_lengths_are_not_on_the_window_edge() {
+    for name in ["regurgitation-pl.toml", "broken-marginal-al.toml"] {
+        let case = problems().join(name);
+        let (code, v) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--top", "10", "--samples", "0"]);
+        assert_eq!(code, Some(0), "{name}");
+        let mut checked = 0;
+        for p in v["plans"].as_array().unwrap().iter().filter(|p| p["feasible"] == true) {
+            for (n, w) in p["neochordae"].as_array().unwrap().iter().zip(p["length_windows_mm"].as_array().unwrap()) {
+                let l = n["length_mm"].as_f64().unwrap();
+                let (a, b) = (w[0].as_f64().unwrap(), w[1].as_f64().unwrap());
+                if b - a <= 0.5 {
+                    continue;
+                }
+                let margin = (l - a).min(b - l);
+                assert!(
+                    margin >= (0.25f64).min(0.25 * (b - a)) - 0.02,
+                    "{name} rank {}: {l:.2} mm in its window {a:.2}..{b:.2}",
+                    p["rank"]
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked >= 3, "{name}: {checked} neochordae checked");
+    }
+}

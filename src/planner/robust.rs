@@ -246,6 +246,51 @@ pub fn tie_threshold(best: Real, tie_rel: Real) -> Real {
     best + tie_rel * best.abs().max(1e-12)
 }
 
+/// Margin a length should keep from either edge of its window when it can,
+/// mm: the published sizing error of a sewn neochord is about 2 mm.
+pub const SEWING_MARGIN_MM: Real = 2.0;
+
+/// The lengths to report without a Monte Carlo (`uncertainty.samples = 0`):
+/// starting at the nominal optimum `opt` (objective `opt_value`), each
+/// neochord in turn is moved, within the layout's tie band, away from the
+/// nearer edge of its window until it keeps [`SEWING_MARGIN_MM`] (or half
+/// the window when narrower) on both sides, in steps of [`BAND_STEP_MM`].
+/// So a plan is not reported on the edge of its window when the objective
+/// is flat there, as model.md asks of the lengths, with the window standing
+/// in for P(success).
+pub fn centred_lengths(ev: &mut Evaluator, opt: &[Real], opt_value: Real) -> Vec<Real> {
+    let plan = ev.plan().clone();
+    let threshold = tie_threshold(opt_value, plan.tie_rel);
+    let bounds = plan.length_mm;
+    let wl = window_limits(&plan);
+    let mut l = opt.to_vec();
+    for i in 0..l.len() {
+        let Some(&(a, b)) = length_windows(ev, &l, wl).get(i) else {
+            return l;
+        };
+        let m = SEWING_MARGIN_MM.min(0.5 * (b - a));
+        let target = if l[i] - a < m {
+            a + m
+        } else if b - l[i] < m {
+            b - m
+        } else {
+            continue;
+        };
+        let target = target.clamp(bounds.0, bounds.1);
+        let dir = (target - l[i]).signum();
+        in_band(ev, &l, threshold, bounds);
+        while (target - l[i]) * dir > 1e-9 {
+            let mut next = l.clone();
+            next[i] = if (target - l[i]).abs() <= BAND_STEP_MM { target } else { l[i] + dir * BAND_STEP_MM };
+            if !in_band(ev, &next, threshold, bounds) {
+                break;
+            }
+            l = next;
+        }
+    }
+    l
+}
+
 /// The robust lengths of a layout whose nominal optimum is `opt` with
 /// objective `opt_value`: the lengths of its tie band with the highest
 /// P(success) over the screening draws `screen` (common random numbers, so

@@ -296,6 +296,9 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
             done.push(r);
         }
     }
+    if plan.objective == Objective::Pareto {
+        mark_pareto_finished(&mut done);
+    }
     rank::rank(&mut done, plan.tie_rel);
     done.truncate(top);
     // Complete the Monte Carlo of the shown plans that stopped early, so
@@ -418,6 +421,8 @@ impl Finish<'_> {
             && let Some(screen) = self.screen
         {
             lengths = robust::robust_lengths(&mut ev, &c.lengths, c.objective, screen).0;
+        } else if c.metrics.feasible && !lengths.is_empty() {
+            lengths = robust::centred_lengths(&mut ev, &c.lengths, c.objective);
         }
         let mut metrics = ev.eval_robust(&lengths, tol);
         // The band is feasible by construction; should a re-solve disagree,
@@ -499,19 +504,38 @@ fn base_checked(case: &Case) -> Result<(Network, Vec<Vec2>), PlanError> {
     Ok((net, x))
 }
 
-/// Marks the feasible plans not dominated in (peak force, cv).
+/// Which of the points (feasible, peak force, cv) are feasible and not
+/// dominated in (peak force, cv) by another feasible point.
+fn pareto_front(pts: &[(bool, Real, Real)]) -> Vec<bool> {
+    pts.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            p.0 && !pts
+                .iter()
+                .enumerate()
+                .any(|(j, q)| j != i && q.0 && q.1 <= p.1 && q.2 <= p.2 && (q.1 < p.1 || q.2 < p.2))
+        })
+        .collect()
+}
+
+/// Marks the feasible candidates (at their nominal optima) not dominated
+/// in (peak force, cv).
 fn mark_pareto(r: &mut [Candidate]) {
     let pts: Vec<(bool, Real, Real)> =
         r.iter().map(|p| (p.metrics.feasible, p.metrics.peak_force_n, p.metrics.cv)).collect();
-    for (i, p) in r.iter_mut().enumerate() {
-        if !pts[i].0 {
-            continue;
-        }
-        let dominated = pts
-            .iter()
-            .enumerate()
-            .any(|(j, q)| j != i && q.0 && q.1 <= pts[i].1 && q.2 <= pts[i].2 && (q.1 < pts[i].1 || q.2 < pts[i].2));
-        p.pareto = !dominated;
+    for (p, f) in r.iter_mut().zip(pareto_front(&pts)) {
+        p.pareto = f;
+    }
+}
+
+/// Marks the finished plans not dominated at the numbers they are
+/// reported with (their robust lengths, not the nominal optima the
+/// candidates were screened at).
+fn mark_pareto_finished(r: &mut [Ranked]) {
+    let pts: Vec<(bool, Real, Real)> =
+        r.iter().map(|p| (p.metrics.feasible, p.metrics.peak_force_n, p.metrics.cv)).collect();
+    for (p, f) in r.iter_mut().zip(pareto_front(&pts)) {
+        p.pareto = f;
     }
 }
 

@@ -251,7 +251,12 @@ pub fn plan_row(case: &Case, r: &Ranked) -> String {
     let w = if r.windows.is_empty() {
         "&ndash;".to_string()
     } else {
-        r.windows.iter().map(|(a, b)| format!("{}&ndash;{}", num(*a, 1), num(*b, 1))).collect::<Vec<_>>().join(" ")
+        let plan = case.plan.clone().unwrap_or_default();
+        r.windows
+            .iter()
+            .map(|w| super::table::window_cell(&plan, *w, "&ndash;", "&ge;&nbsp;", "&le;&nbsp;"))
+            .collect::<Vec<_>>()
+            .join(" ")
     };
     let neo = if r.layout.neos.is_empty() {
         "&ndash;".to_string()

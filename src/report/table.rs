@@ -205,6 +205,23 @@ pub fn worst_load(m: &crate::planner::Metrics) -> String {
         .unwrap_or_else(|| "-".to_string())
 }
 
+/// One length window as a surgeon reads it: `a..b`, or `>=a` when the
+/// plan stays feasible up to the farthest length the window search visits
+/// (the neochord may be sewn any longer: it goes slack and the rest of the
+/// plan holds), `<=b` likewise at the short end, `any` for both.
+/// `sep`, `ge` and `le` are the text's or the page's symbols.
+pub fn window_cell(plan: &crate::case::Plan, (a, b): (f64, f64), sep: &str, ge: &str, le: &str) -> String {
+    let (lo, hi) = crate::planner::robust::window_limits(plan);
+    let open_lo = a <= lo + 1e-9;
+    let open_hi = b >= hi - 1e-9;
+    match (open_lo, open_hi) {
+        (true, true) => "any".to_string(),
+        (false, true) => format!("{ge}{a:.1}"),
+        (true, false) => format!("{le}{b:.1}"),
+        (false, false) => format!("{a:.1}{sep}{b:.1}"),
+    }
+}
+
 /// The ranked plans as a table that reads by itself: a header naming the
 /// objective, the limits and the uncertainty; one line per plan with its
 /// tie group, numbers, the neochordae's own forces, the per-neochord length
@@ -311,7 +328,7 @@ pub fn plan_table(case: &crate::case::Case, res: &crate::planner::PlanResult) ->
         let windows = if r.windows.is_empty() {
             "-".to_string()
         } else {
-            r.windows.iter().map(|(a, b)| format!("{a:.1}..{b:.1}")).collect::<Vec<_>>().join(" ")
+            r.windows.iter().map(|w| window_cell(&p, *w, "..", ">=", "<=")).collect::<Vec<_>>().join(" ")
         };
         let (ps, risk) = risk_cells(r.risk.as_ref());
         let verdict = if r.qualifies {
