@@ -77,6 +77,9 @@ pub struct AtRisk {
     pub chorda: String,
     /// Its P(rupture).
     pub p_rupture: Real,
+    /// Its 95th-percentile utilisation F/F* over the samples (how close it
+    /// comes to rupture when none ruptures).
+    pub utilisation_p95: Real,
 }
 
 /// The `risk` object of case-format.md.
@@ -270,7 +273,7 @@ pub fn summarise(net: &Network, outcomes: &[SampleOutcome], criteria: &Criteria)
         p_prolapse: frac(prolapse),
         p_flail: frac(flail),
         p_solve_failed: frac(failed),
-        most_at_risk: best.map(|(p, _, chorda)| AtRisk { chorda, p_rupture: p }),
+        most_at_risk: best.map(|(p, u95, chorda)| AtRisk { chorda, p_rupture: p, utilisation_p95: u95 }),
         chordae,
     }
 }

@@ -95,7 +95,11 @@ pub fn risk_table(risk: &crate::montecarlo::Risk, u: &crate::case::Uncertainty) 
         );
     }
     if let Some(m) = &risk.most_at_risk {
-        let _ = writeln!(s, "most at risk: {} (P(rupture) {:.3})", m.chorda, m.p_rupture);
+        let _ = writeln!(
+            s,
+            "most at risk: {} (P(rupture) {:.3}, 95th-percentile utilisation {:.3})",
+            m.chorda, m.p_rupture, m.utilisation_p95
+        );
     }
     let _ = writeln!(
         s,
@@ -171,9 +175,19 @@ pub fn risk_cells(risk: Option<&crate::montecarlo::Risk>) -> (String, String) {
     match risk {
         Some(k) => (
             format!("{:.3} [{:.3}, {:.3}]", k.p_success, k.p_success_ci95[0], k.p_success_ci95[1]),
-            k.most_at_risk.as_ref().map(|a| format!("{} {:.3}", a.chorda, a.p_rupture)).unwrap_or_default(),
+            k.most_at_risk.as_ref().map(at_risk_cell).unwrap_or_default(),
         ),
         None => ("-".to_string(), "-".to_string()),
+    }
+}
+
+/// The most at-risk chorda as `NAME p 0.012` (its P(rupture)), or, when no
+/// sample ruptures it, `NAME u95 0.31` (its 95th-percentile utilisation).
+pub fn at_risk_cell(a: &crate::montecarlo::AtRisk) -> String {
+    if a.p_rupture > 0.0 {
+        format!("{} p {:.3}", a.chorda, a.p_rupture)
+    } else {
+        format!("{} u95 {:.2}", a.chorda, a.utilisation_p95)
     }
 }
 
@@ -296,7 +310,7 @@ pub fn plan_table(case: &crate::case::Case, res: &crate::planner::PlanResult) ->
     }
     let _ = write!(
         s,
-        "{:>4} {:>3} {:<36} {:>8} {:<9} {:>6} {:>5} {:>5} {:>6} {:<13} {:<25} {:<21} {:<14}",
+        "{:>4} {:>3} {:<36} {:>8} {:<9} {:>6} {:>5} {:>5} {:>6} {:<13} {:<25} {:<21} {:<18}",
         "rank",
         "grp",
         "layout (anchor>node@length mm)",
@@ -340,7 +354,7 @@ pub fn plan_table(case: &crate::case::Case, res: &crate::planner::PlanResult) ->
         };
         let _ = write!(
             s,
-            "{:>4} {:>3} {:<36} {:>8} {:<9} {:>6} {:>5} {:>5} {:>6} {:<13} {:<25} {:<21} {:<14}",
+            "{:>4} {:>3} {:<36} {:>8} {:<9} {:>6} {:>5} {:>5} {:>6} {:<13} {:<25} {:<21} {:<18}",
             r.rank,
             r.tie_group.map(|g| g.to_string()).unwrap_or_else(|| "-".into()),
             r.layout.describe(case),
@@ -384,7 +398,7 @@ pub fn compare_table(
         "layout", "status", "peak [N]", "where", "max u", "cv", "coapt", "prolap"
     );
     if risk {
-        let _ = write!(s, " {:<21} {:<16}", "P(success) [95% CI]", "most at risk");
+        let _ = write!(s, " {:<21} {:<18}", "P(success) [95% CI]", "most at risk");
     }
     let _ = writeln!(s, "  feasible");
     for r in res {
@@ -405,7 +419,7 @@ pub fn compare_table(
         );
         if risk {
             let (ps, at) = risk_cells(r.risk.as_ref());
-            let _ = write!(s, " {ps:<21} {at:<16}");
+            let _ = write!(s, " {ps:<21} {at:<18}");
         }
         let _ = writeln!(
             s,
