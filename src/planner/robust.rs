@@ -262,16 +262,29 @@ pub fn centred_lengths(ev: &mut Evaluator, opt: &[Real], opt_value: Real) -> Vec
     let plan = ev.plan().clone();
     let threshold = tie_threshold(opt_value, plan.tie_rel);
     let bounds = plan.length_mm;
-    let wl = window_limits(&plan);
+    let tol = plan.length_tolerance_mm;
     let mut l = opt.to_vec();
     for i in 0..l.len() {
-        let Some(&(a, b)) = length_windows(ev, &l, wl).get(i) else {
+        // The window's edges within the margin only (a full window walk per
+        // neochord would cost far more than the whole plan's search).
+        let (ok, g0) = probe_mode(ev, &l, tol, false);
+        if !ok {
             return l;
-        };
+        }
+        let mut ends = [0.0; 2];
+        for (slot, dir) in [-1.0, 1.0].into_iter().enumerate() {
+            let mut at = l.clone();
+            let mut warm = |v: Real| {
+                at[i] = v;
+                probe_mode(ev, &at, tol, false)
+            };
+            ends[slot] = reach(&mut warm, l[i], g0.clone(), dir, l[i] + dir * SEWING_MARGIN_MM);
+        }
+        let (a, b) = (ends[0], ends[1]);
         let m = SEWING_MARGIN_MM.min(0.5 * (b - a));
-        let target = if l[i] - a < m {
+        let target = if l[i] - a < m - 1e-9 {
             a + m
-        } else if b - l[i] < m {
+        } else if b - l[i] < m - 1e-9 {
             b - m
         } else {
             continue;
