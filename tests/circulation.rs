@@ -250,6 +250,13 @@ fn a_plan_that_holds_at_rest_fails_in_the_hypertensive_load_case() {
         assert_eq!(p["load_cases"][0]["feasible"], true, "{p}");
         assert!(p["load_cases"][0]["peak_mmhg"].as_f64().unwrap() > 140.0);
     }
+    // With the Monte Carlo (at rest only), no plan that fails the load case
+    // ranks above one that holds in it.
+    let o = run(&["plan", path.to_str().unwrap(), "--json", "-", "--samples", "200", "--top", "10"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let order: Vec<bool> = v["plans"].as_array().unwrap().iter().map(|p| p["feasible"] == true).collect();
+    assert!(order.contains(&false) && order.contains(&true), "{order:?}");
+    assert!(order.windows(2).all(|w| w[0] || !w[1]), "an infeasible plan above a feasible one: {order:?}");
 }
 
 #[test]

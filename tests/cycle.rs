@@ -276,3 +276,26 @@ fn mechanical_cycle_with_a_moving_annulus() {
     let peak = r.steps.iter().flat_map(|s| s.chorda_forces.iter()).cloned().fold(0.0, f64::max);
     assert!(peak > 0.3 && peak < 1.0, "{peak}");
 }
+
+/// A track named the way a surgeon names a point (`PL:edge`) prescribes
+/// the node it maps to: the kinematic cycle is the one of the same track on
+/// `PL:8`, and it differs from the cycle without the track.
+#[test]
+fn a_track_on_the_free_edge_moves_the_edge_node() {
+    let base = std::fs::read_to_string(problems().join("intact.toml")).unwrap();
+    let track = |name: &str| {
+        format!(
+            "{base}\n[motion.track.\"{name}\"]\nt_s = [0.0, 0.3, 0.6]\nxy_mm = [[5.1, -9.4], [5.6, -8.4], [5.1, -9.4]]\n"
+        )
+    };
+    let settings = CycleSettings { dt_s: 2e-3, every: 10 };
+    let run = |text: &str| {
+        let c = case_from(text);
+        let r = cycle::run(&c, Mode::Kinematic, &settings).unwrap();
+        assert_eq!(r.report.status, Status::Converged);
+        r.steps.iter().map(|s| s.chorda_forces.clone()).collect::<Vec<_>>()
+    };
+    let by_alias = run(&track("PL:edge"));
+    assert_eq!(by_alias, run(&track("PL:8")));
+    assert_ne!(by_alias, run(&base));
+}

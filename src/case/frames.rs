@@ -1,4 +1,4 @@
-//! Digitised echo frames (`motion.frames_csv`, `shared/design/case-format.md`):
+//! Digitised echo frames (`motion.frames_csv`, docs/case-format.md):
 //! the leaflet points and papillary tips clicked on each ultrasound frame,
 //! one row per point per frame (the paper's section 2 digitises frames every
 //! dt = 0.07 s over a period of 0.91 s).

@@ -1,4 +1,4 @@
-//! The case file (format 1, `shared/design/case-format.md`): serde schema,
+//! The case file (format 1, docs/case-format.md): serde schema,
 //! validation with errors that name the file, the field and the line, and
 //! the validated model the solvers read.
 

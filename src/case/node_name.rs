@@ -177,6 +177,9 @@ pub(crate) fn aliases(raw: &RawCase, case: &Case) -> Vec<NodeAlias> {
     if let Some(p) = &raw.plan {
         names.extend(p.attach.iter().map(String::as_str));
     }
+    if let Some(m) = &raw.motion {
+        names.extend(m.track.keys().map(String::as_str));
+    }
     let mut out: Vec<NodeAlias> = Vec::new();
     for n in names {
         if let Some((_, _, Some(a))) = resolve(&case.leaflets, n)

@@ -1,5 +1,5 @@
 //! The case file as written (format 1): serde types that mirror
-//! `shared/design/case-format.md` one to one. Defaults and ranges are applied
+//! `docs/case-format.md` one to one. Defaults and ranges are applied
 //! by [`super::validate`], so that every error can name its field.
 
 use serde::Deserialize;

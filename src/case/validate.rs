@@ -476,7 +476,13 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
                     xy.push(v);
                 }
             }
-            case.motion.tracks.push(Track { point: name.clone(), t_s: tr.t_s.clone(), xy_mm: xy });
+            // A surgeon's name (`AL:edge`, `PL:edge-4mm`) tracks the node it
+            // maps to, so the kinematics prescribe that node.
+            let point = match super::node_name::resolve(&case.leaflets, name) {
+                Some((side, node, Some(_))) => format!("{}:{node}", side.as_str()),
+                _ => name.clone(),
+            };
+            case.motion.tracks.push(Track { point, t_s: tr.t_s.clone(), xy_mm: xy });
         }
     }
 

@@ -3,7 +3,7 @@
 //! from two of them.
 //!
 //! The annulus hinges and papillary tips follow prescribed periodic tracks
-//! (`shared/design/model.md`, "Kinematics over the cycle"; the paper's Fig. 4
+//! (`docs/model.md`, "Kinematics over the cycle"; the paper's Fig. 4
 //! shows such closed trajectories over T = 0.91 s). A cubic spline with
 //! periodic end conditions is the smoothest interpolant that closes the loop:
 //! value, velocity and acceleration all match across t = T, so a cycle

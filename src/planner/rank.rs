@@ -10,7 +10,8 @@
 //! objective. Differences inside a group are smaller than the model's own
 //! uncertainty, so the simpler, likelier, easier-to-sew repair goes first;
 //! the no-repair layout is a plan like any other and wins its group. Then
-//! the plans that do not qualify, by P(success), feasible ones first. Every
+//! the plans that do not qualify: the feasible ones (at rest and in every
+//! load case) first, each part by P(success). Every
 //! remaining tie is broken by the enumeration order, so the ranking does not
 //! depend on the thread count.
 
@@ -82,9 +83,14 @@ pub fn rank(plans: &mut Vec<Ranked>, tie_rel: Real) {
         }
         i = j;
     }
+    // Feasible ones (at the rest pressure and in every load case) first:
+    // the Monte Carlo samples the rest pressure only, so a plan that fails
+    // a load case must not rank above one that holds because its rest
+    // P(success) is higher.
     nq.sort_by(|a, b| {
-        p_success(b)
-            .total_cmp(&p_success(a))
+        (!a.metrics.feasible)
+            .cmp(&!b.metrics.feasible)
+            .then(p_success(b).total_cmp(&p_success(a)))
             .then_with(|| by_nominal(&a.metrics, a.objective, &b.metrics, b.objective))
             .then(a.order.cmp(&b.order))
     });

@@ -463,7 +463,8 @@ impl Finish<'_> {
             }
         } else {
             let m = robust::common_margin(&mut ev, &lengths, tol, 5.0);
-            Some((-m, m))
+            // 0 - m, not -m: no "-0" in the output when there is no margin.
+            Some((0.0 - m, m))
         };
         // Leave the numbers as reported (the window search moved the state).
         metrics = ev.eval_robust(&lengths, tol);

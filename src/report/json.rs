@@ -431,13 +431,9 @@ pub fn check_json(case: &Case) -> CheckJson {
 
 /// The status of a failed solve as a short line for stderr.
 pub fn failure_line(case: &Case, status: &Status, residual: Real) -> String {
-    format!(
-        "{}: {} ({}); residual {:.3e} N; no forces reported",
-        case.source.display(),
-        status.as_str(),
-        status.detail(),
-        residual
-    )
+    // A flail found from the topology has no Newton residual to show.
+    let res = if residual.is_finite() { format!("residual {residual:.3e} N; ") } else { String::new() };
+    format!("{}: {} ({}); {res}no forces reported", case.source.display(), status.as_str(), status.detail())
 }
 
 /// A rupture event in the cycle JSON.

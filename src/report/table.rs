@@ -56,11 +56,15 @@ pub fn simulate_table(case: &str, mode: &str, rep: &SolveReport, frame: &Frame, 
         );
     }
     let opt = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |x| format!("{x:.4}"));
+    // No chorda carries a force: name none.
+    let peak = if summary.peak_force_n > 1e-9 {
+        format!("peak {:.4} N in {}", summary.peak_force_n, summary.peak_chorda)
+    } else {
+        "no chorda loaded (peak 0 N)".to_string()
+    };
     let _ = writeln!(
         s,
-        "peak {:.4} N in {}, max utilisation {}, cv {}, coaptation {:.2} mm, prolapse {:.2} mm",
-        summary.peak_force_n,
-        summary.peak_chorda,
+        "{peak}, max utilisation {}, cv {}, coaptation {:.2} mm, prolapse {:.2} mm",
         opt(super::json::defined(summary.max_utilisation)),
         opt(super::json::loaded_cv(summary.peak_force_n, summary.cv)),
         summary.coaptation_mm,
