@@ -13,5 +13,5 @@ pub mod validate;
 pub use error::{CaseError, Issue};
 pub use model::*;
 pub use node_name::{NodeAlias, NodeName};
-pub use schema::{ChordaKind, ChordaState, Objective, TissueLimits};
+pub use schema::{ChordaKind, ChordaState, LeafletModelName, Objective, TissueLimits};
 pub use validate::{load, parse};

@@ -56,9 +56,45 @@ pub struct Leaflet {
     pub thickness_mm: Real,
     /// Axial modulus, MPa. Default 6.
     pub modulus_mpa: Real,
-    /// The `links + 1` nodes, hinge first.
+    /// The `links + 1` nodes, hinge first. With the isogeometric model,
+    /// the stations: `links + 1` points equally spaced in arc length along
+    /// the fitted curve ([`crate::geometry::leaflet::fitted_curve`]), also
+    /// when exactly `links + 1` points are given.
     pub nodes: Vec<Vec2>,
 }
+
+/// How the leaflets are modelled (`leaflet.model`, one model for both).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum LeafletModel {
+    /// The paper's chain of `links` links with bending springs (the
+    /// default; model.md, "Discretisation of the mechanical mode").
+    #[default]
+    Links,
+    /// Isogeometric Kirchhoff rods on NURBS curves (docs/iga.md): the
+    /// leaflet's points `AL:k` are stations on the curve.
+    Iga(IgaMesh),
+}
+
+/// The discretisation of an isogeometric leaflet pair.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IgaMesh {
+    /// Polynomial degree p of both rods (2 to [`IGA_MAX_DEGREE`]). Default
+    /// [`IGA_DEFAULT_DEGREE`].
+    pub degree: usize,
+    /// Elements of each rod (AL, PL), uniform in the arc length of the
+    /// fitted leaflet. Default [`IGA_DEFAULT_ELEMENTS_PER_LINK`] per link.
+    pub elements: [usize; 2],
+}
+
+/// Default degree of an isogeometric leaflet.
+pub const IGA_DEFAULT_DEGREE: usize = 3;
+/// Highest degree accepted in a case.
+pub const IGA_MAX_DEGREE: usize = 6;
+/// Default elements per link of an isogeometric leaflet (so that every
+/// station `AL:k` lies on a knot).
+pub const IGA_DEFAULT_ELEMENTS_PER_LINK: usize = 1;
+/// Most elements per leaflet accepted in a case.
+pub const IGA_MAX_ELEMENTS: usize = 200;
 
 /// A papillary muscle tip.
 #[derive(Clone, Debug, PartialEq)]
@@ -337,6 +373,8 @@ pub struct Case {
     pub slice: Slice,
     /// AL and PL, in that order.
     pub leaflets: [Leaflet; 2],
+    /// `leaflet.model` (default: the link chain).
+    pub leaflet_model: LeafletModel,
     /// Papillary tips, sorted by name.
     pub papillary: Vec<Papillary>,
     /// Chordae in file order.

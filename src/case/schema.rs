@@ -16,7 +16,7 @@ pub(crate) struct RawCase {
     pub(crate) name: String,
     pub(crate) description: Option<String>,
     pub(crate) slice: Option<RawSlice>,
-    pub(crate) leaflet: BTreeMap<String, RawLeaflet>,
+    pub(crate) leaflet: RawLeaflets,
     pub(crate) papillary: BTreeMap<String, RawPoint>,
     #[serde(default)]
     pub(crate) chorda: Vec<RawChorda>,
@@ -46,6 +46,58 @@ pub(crate) struct RawLeaflet {
     pub(crate) links: Option<i64>,
     pub(crate) thickness_mm: Option<f64>,
     pub(crate) modulus_mpa: Option<f64>,
+    /// With `leaflet.model = "iga"`: this leaflet's number of elements.
+    pub(crate) elements: Option<i64>,
+}
+
+/// The leaflet model named by `leaflet.model`.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LeafletModelName {
+    /// The paper's chain of links with bending springs (the default).
+    Links,
+    /// Isogeometric Kirchhoff rods on NURBS curves.
+    Iga,
+}
+
+/// The `[leaflet]` table: the two leaflets (`[leaflet.AL]`, `[leaflet.PL]`;
+/// any other sub-table is kept so that validation can name it) and the
+/// settings of the leaflet model shared by both (`model`, `degree`,
+/// `elements`).
+#[derive(Debug, Default)]
+pub(crate) struct RawLeaflets {
+    pub(crate) sides: BTreeMap<String, RawLeaflet>,
+    pub(crate) model: Option<LeafletModelName>,
+    pub(crate) degree: Option<i64>,
+    pub(crate) elements: Option<i64>,
+}
+
+impl<'de> Deserialize<'de> for RawLeaflets {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = RawLeaflets;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("the leaflets [leaflet.AL] and [leaflet.PL], and optionally model, degree, elements")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<RawLeaflets, A::Error> {
+                let mut out = RawLeaflets::default();
+                while let Some(key) = map.next_key::<String>()? {
+                    match key.as_str() {
+                        "model" => out.model = Some(map.next_value()?),
+                        "degree" => out.degree = Some(map.next_value()?),
+                        "elements" => out.elements = Some(map.next_value()?),
+                        _ => {
+                            let l: RawLeaflet = map.next_value()?;
+                            out.sides.insert(key, l);
+                        }
+                    }
+                }
+                Ok(out)
+            }
+        }
+        d.deserialize_map(V)
+    }
 }
 
 /// Kind of a chorda.

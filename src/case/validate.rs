@@ -117,7 +117,8 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
 
     // [leaflet.*]
     let lp = root.key("leaflet");
-    for k in raw.leaflet.keys() {
+    let iga = raw.leaflet.model == Some(LeafletModelName::Iga);
+    for k in raw.leaflet.sides.keys() {
         if k != "AL" && k != "PL" {
             ctx.err(&lp.key(k), format!("unknown leaflet `{k}`: expected AL and PL"));
         }
@@ -125,12 +126,12 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
     let mut leaflets = Vec::new();
     for side in Side::BOTH {
         let p = lp.key(side.as_str());
-        match raw.leaflet.get(side.as_str()) {
+        match raw.leaflet.sides.get(side.as_str()) {
             None => {
                 ctx.err(&p, format!("missing leaflet `{}`: both AL and PL are required", side.as_str()));
             }
             Some(l) => {
-                if let Some(leaf) = build_leaflet(side, l, &p, ctx) {
+                if let Some(leaf) = build_leaflet(side, l, iga, &p, ctx) {
                     leaflets.push(leaf);
                 }
             }
@@ -158,6 +159,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
     }
     let leaflets: [Leaflet; 2] = [leaflets[0].clone(), leaflets[1].clone()];
     check_leaflets_apart(&leaflets, &lp, ctx);
+    let leaflet_model = build_leaflet_model(&raw.leaflet, &leaflets, &lp, ctx);
 
     let mut case = Case {
         source: file.to_path_buf(),
@@ -165,6 +167,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
         description: raw.description.clone().unwrap_or_default(),
         slice,
         leaflets,
+        leaflet_model,
         papillary,
         chordae: Vec::new(),
         pressure: Pressure {
@@ -304,7 +307,70 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
     Some(case)
 }
 
-fn build_leaflet(side: Side, l: &RawLeaflet, p: &FieldPath, ctx: &mut Ctx) -> Option<Leaflet> {
+/// `leaflet.model`, `leaflet.degree`, `leaflet.elements` and the
+/// per-leaflet `elements` (docs/iga.md): the mesh settings belong to the
+/// isogeometric model and are refused with the link chain.
+fn build_leaflet_model(raw: &RawLeaflets, leaflets: &[Leaflet; 2], lp: &FieldPath, ctx: &mut Ctx) -> LeafletModel {
+    let iga = raw.model == Some(LeafletModelName::Iga);
+    let not_iga = |what: &str| format!("`{what}` sets the isogeometric mesh: it needs leaflet.model = \"iga\"");
+    if !iga {
+        if raw.degree.is_some() {
+            ctx.err(&lp.key("degree"), not_iga("degree"));
+        }
+        if raw.elements.is_some() {
+            ctx.err(&lp.key("elements"), not_iga("elements"));
+        }
+        for side in Side::BOTH {
+            if raw.sides.get(side.as_str()).is_some_and(|l| l.elements.is_some()) {
+                ctx.err(&lp.key(side.as_str()).key("elements"), not_iga("elements"));
+            }
+        }
+        return LeafletModel::Links;
+    }
+    let degree = raw.degree.unwrap_or(IGA_DEFAULT_DEGREE as i64);
+    if !(2..=IGA_MAX_DEGREE as i64).contains(&degree) {
+        ctx.err(
+            &lp.key("degree"),
+            format!(
+                "{degree} is out of range: expected a degree from 2 to {IGA_MAX_DEGREE} (a Kirchhoff rod needs C1 curves)"
+            ),
+        );
+    }
+    let mut elements = [0usize; 2];
+    for side in Side::BOTH {
+        let own = raw.sides.get(side.as_str()).and_then(|l| l.elements);
+        let (n, path) = match (own, raw.elements) {
+            (Some(n), _) => (n, lp.key(side.as_str()).key("elements")),
+            (None, Some(n)) => (n, lp.key("elements")),
+            (None, None) => {
+                ((IGA_DEFAULT_ELEMENTS_PER_LINK * leaflets[side as usize].links) as i64, lp.key("elements"))
+            }
+        };
+        if !(1..=IGA_MAX_ELEMENTS as i64).contains(&n) {
+            ctx.err(&path, format!("{n} is out of range: expected 1 to {IGA_MAX_ELEMENTS} elements per leaflet"));
+        }
+        elements[side as usize] = n.clamp(1, IGA_MAX_ELEMENTS as i64) as usize;
+    }
+    let degree = degree.clamp(2, IGA_MAX_DEGREE as i64) as usize;
+    // The rods must be buildable from the points (they are, for distinct
+    // points; a failure here is reported rather than met in the solver).
+    for (side, l) in Side::BOTH.iter().zip(leaflets) {
+        let built =
+            crate::geometry::leaflet::iga_reference(&l.points_mm, degree, elements[*side as usize]).and_then(|c| {
+                crate::iga::rod::Rod::new(
+                    c,
+                    crate::iga::rod::RodSection::leaflet(l.modulus_mpa, l.thickness_mm, 1.0),
+                    Default::default(),
+                )
+            });
+        if let Err(e) = built {
+            ctx.err(&lp.key(side.as_str()).key("points_mm"), format!("no isogeometric leaflet from these points: {e}"));
+        }
+    }
+    LeafletModel::Iga(IgaMesh { degree, elements })
+}
+
+fn build_leaflet(side: Side, l: &RawLeaflet, iga: bool, p: &FieldPath, ctx: &mut Ctx) -> Option<Leaflet> {
     let n0 = ctx.issues.len();
     let default_links = if side == Side::AL { 10 } else { 8 };
     let links = l.links.unwrap_or(default_links);
@@ -334,7 +400,10 @@ fn build_leaflet(side: Side, l: &RawLeaflet, p: &FieldPath, ctx: &mut Ctx) -> Op
         return None;
     }
     let links = links as usize;
-    let nodes = resample_leaflet(&pts, links);
+    // The isogeometric leaflet names its stations on the fitted curve,
+    // also when the points are exactly the link chain's nodes.
+    let nodes =
+        if iga { crate::geometry::leaflet::stations_on_fit(&pts, links) } else { resample_leaflet(&pts, links) };
     if nodes.iter().any(|n| !n.x.is_finite() || !n.y.is_finite())
         || nodes.windows(2).any(|w| (w[1] - w[0]).norm() < 1e-6)
     {

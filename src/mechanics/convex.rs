@@ -25,7 +25,9 @@ pub struct ConvexReport {
 
 /// Whether every active segment with a free end is linear elastic.
 pub fn applies(net: &Network) -> bool {
-    net.links.is_empty() && net.segments.iter().all(|s| !s.active || s.law.linear_stiffness().is_some())
+    net.links.is_empty()
+        && net.iga.is_none()
+        && net.segments.iter().all(|s| !s.active || s.law.linear_stiffness().is_some())
 }
 
 /// Solves the SOCP; on success writes the free nodes of `x`. Returns `None`

@@ -142,7 +142,7 @@ impl Motion {
                     ignored.push(name.to_string());
                     return Ok(());
                 };
-                if net.dof[g as usize] != FIXED {
+                if net.dof[g as usize] != FIXED || net.is_derived(g) {
                     ignored.push(name.to_string());
                     return Ok(());
                 }
@@ -184,6 +184,10 @@ impl Motion {
 /// each end. Used for the work of the pressure in both modes.
 fn pressure_forces(net: &Network, case: &Case, x: &[Vec2], dp: Real, out: &mut Vec<(u32, Vec2)>) {
     out.clear();
+    if let Some(iga) = &net.iga {
+        iga.pressure_forces(x, dp, out);
+        return;
+    }
     let hx = [x[net.leaflet_nodes[0][0] as usize].x, x[net.leaflet_nodes[1][0] as usize].x];
     let w = case.slice.width_mm;
     for side in Side::BOTH {
@@ -265,6 +269,7 @@ impl Runner<'_> {
     fn advance(&mut self, t0: Real, t1: Real, depth: u32) -> Result<(), SolveReport> {
         let x0 = self.x.clone();
         self.motion.apply(t1, &mut self.x);
+        self.net.sync(&mut self.x);
         if self.net.mode == Mode::Mechanical {
             self.predict(&x0);
         }
@@ -573,12 +578,13 @@ impl Runner<'_> {
             self.x[g as usize] = x0[g as usize] + pm;
         }
         for side in 0..2 {
-            let nodes = &net.leaflet_nodes[side];
+            let nodes = net.leaflet_chain(side);
             let shift = self.x[nodes[0] as usize] - x0[nodes[0] as usize];
             for &g in &nodes[1..] {
                 self.x[g as usize] = x0[g as usize] + shift;
             }
         }
+        net.sync(&mut self.x);
     }
 
     /// The reference geometry carried to this step: every leaflet node
@@ -598,12 +604,13 @@ impl Runner<'_> {
             self.x[g as usize] = net.ref_pos[g as usize] + pm;
         }
         for side in 0..2 {
-            let nodes = &net.leaflet_nodes[side];
+            let nodes = net.leaflet_chain(side);
             let shift = start[nodes[0] as usize] - net.ref_pos[nodes[0] as usize];
             for &g in &nodes[1..] {
                 self.x[g as usize] = net.ref_pos[g as usize] + shift;
             }
         }
+        net.sync(&mut self.x);
     }
 
     fn frame(&self, t: Real) -> Frame {
@@ -659,6 +666,7 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
     // geometry: a segment whose rest length comes from the geometry is at
     // zero stress in the t = 0 positions instead (the paper's assumption).
     r.motion.apply(0.0, &mut r.x);
+    r.net.sync(&mut r.x);
     if r.x.iter().zip(&r.net.ref_pos).any(|(a, b)| (a - b).norm() > 1e-9) {
         let x0 = r.x.clone();
         for s in r.net.segments.iter_mut().filter(|s| !s.rest_given) {

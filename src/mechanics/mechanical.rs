@@ -31,7 +31,7 @@ pub fn unheld_leaflet(net: &Network) -> Option<String> {
     for side in 0..2 {
         let nodes = &net.leaflet_nodes[side];
         // A leaflet held in place (see Network::prescribe) needs no chorda.
-        let prescribed = nodes[1..].iter().all(|&g| net.dof[g as usize] == FIXED);
+        let prescribed = net.leaflet_chain(side)[1..].iter().all(|&g| net.dof[g as usize] == FIXED);
         let held = nodes[1..].iter().any(|&g| pm_roots.contains(&sets.find(g as usize)));
         if !held && !prescribed {
             return Some(net.names[*nodes.last().unwrap() as usize].clone());
@@ -42,6 +42,13 @@ pub fn unheld_leaflet(net: &Network) -> Option<String> {
 
 /// The joint folded most beyond [`FLAIL_FOLD_RAD`], if any.
 pub fn folded_joint(net: &Network, x: &[Vec2]) -> Option<String> {
+    if let Some(iga) = &net.iga {
+        // The station polyline's joints (the link chain's joints at the
+        // same points).
+        return iga
+            .folded_station(&net.leaflet_nodes, x, FLAIL_FOLD_RAD)
+            .map(|(side, k)| net.names[net.leaflet_nodes[side][k] as usize].clone());
+    }
     let mut worst: Option<(Real, u32)> = None;
     for b in &net.bends {
         let u = x[b.i as usize] - x[b.a as usize];
@@ -208,9 +215,12 @@ pub fn flail_by_step(net: &Network, dq: &[Real]) -> Option<String> {
     let from = unsupported_from(net);
     for side in 0..2 {
         let nodes = &net.leaflet_nodes[side];
-        if let Some(f) = from[side]
-            && nodes[f..].contains(&g)
-        {
+        let distal = match (&net.iga, from[side]) {
+            (Some(iga), Some(f)) => iga.ctrl_beyond(side, f - 1).contains(&g),
+            (None, Some(f)) => nodes[f..].contains(&g),
+            _ => false,
+        };
+        if distal {
             return Some(net.names[*nodes.last().unwrap() as usize].clone());
         }
     }
@@ -223,6 +233,19 @@ pub fn flail_by_step(net: &Network, dq: &[Real]) -> Option<String> {
 /// hinge end (the annulus is not modelled as a wall): such a state balances
 /// but is not a valve.
 pub fn crossing_links(net: &Network, x: &[Vec2]) -> Option<String> {
+    if let Some(iga) = &net.iga {
+        // The curves, sampled; named by the stations around the crossing.
+        let p = iga.polylines(x);
+        let (i, j) = newton::first_crossing(&p[0], &p[1])?;
+        let name = |side: usize, k: usize| {
+            let u = iga.sample_u(side, k);
+            let st = &iga.stations[side];
+            let s = st.iter().rposition(|&v| v <= u).unwrap_or(0).min(st.len().saturating_sub(2));
+            let n = |g: u32| net.names[g as usize].clone();
+            format!("{}-{}", n(net.leaflet_nodes[side][s]), n(net.leaflet_nodes[side][s + 1]))
+        };
+        return Some(format!("{} / {}", name(0, i), name(1, j)));
+    }
     let [al, pl] = &net.leaflet_nodes;
     for a in al.windows(2) {
         for b in pl.windows(2) {
@@ -290,20 +313,19 @@ fn from_rest(
         };
     }
     let s = settings();
-    if let Some(c) = &net.contact {
+    if let Some(gap) = net.contact_gap() {
         let clearance = contact_clearance(net, x);
-        if clearance < c.gap * (1.0 - 1e-9) {
+        if clearance < gap * (1.0 - 1e-9) {
             let mut work = net.clone();
-            let (g0, g1) = (clearance * (1.0 - 1e-6), c.gap);
+            let (g0, g1) = (clearance * (1.0 - 1e-6), gap);
             let free = work.free_nodes.clone();
             let r = march(
+                net,
                 &free,
                 x,
                 ws,
                 &mut |x, lam, ws, obs| {
-                    if let Some(wc) = work.contact.as_mut() {
-                        wc.gap = g0 + (g1 - g0) * lam;
-                    }
+                    work.set_contact_gap(g0 + (g1 - g0) * lam);
                     newton::solve_observed(&work, x, dp * lam, &s, ws, obs)
                 },
                 rec,
@@ -323,6 +345,7 @@ fn from_rest(
         }
     }
     let r = march(
+        net,
         &net.free_nodes,
         x,
         ws,
@@ -583,6 +606,9 @@ pub fn solve_from_base(net: &Network, base: &BasePath, x: &mut [Vec2], dp: Real,
 /// The smallest distance at `x` from a leaflet node (hinge excluded) to a
 /// link of the other leaflet, mm (infinity without contact).
 pub fn contact_clearance(net: &Network, x: &[Vec2]) -> Real {
+    if let Some(iga) = &net.iga {
+        return iga.clearance(x, iga.contact.gap);
+    }
     let Some(c) = &net.contact else { return Real::INFINITY };
     let mut d = Real::INFINITY;
     for side in 0..2 {
@@ -610,6 +636,7 @@ type StepSolve<'a> = dyn FnMut(&mut [Vec2], Real, &mut Workspace, &mut dyn FnMut
 /// `rec` records the path; `start` resumes a recorded one. Returns the
 /// iterations taken and the final residual.
 fn march(
+    net: &Network,
     free: &[u32],
     x: &mut [Vec2],
     ws: &mut Workspace,
@@ -633,6 +660,7 @@ fn march(
                     let g = g as usize;
                     x[g] = st.good[g] + (st.good[g] - p[g]) * f;
                 }
+                net.sync(x);
             }
         }
         let rep = match rec.as_deref_mut() {
@@ -699,7 +727,7 @@ impl WarmBase {
             return WarmBase { x: net.ref_pos.clone(), report, held: None };
         };
         let mut held = net.clone();
-        held.prescribe(&net.leaflet_nodes[side][1..]);
+        held.prescribe(&net.leaflet_chain(side)[1..]);
         let mut hws = Workspace::new(&held);
         let mut y = net.ref_pos.clone();
         let r = solve_from_rest(&held, &mut y, dp, &mut hws);
@@ -747,6 +775,7 @@ pub fn resolve_warm(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace)
             *p = net.ref_pos[g];
         }
     }
+    net.sync(x);
     let mut r = solve_from_rest(net, x, dp, ws);
     r.iterations += rep.iterations;
     r

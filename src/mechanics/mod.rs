@@ -3,7 +3,10 @@
 
 pub mod coaptation;
 pub mod convex;
+pub mod curve_contact;
 pub mod cycle;
+pub mod discretisation;
+pub mod iga_leaflet;
 pub mod kernels;
 pub mod kinematic;
 pub mod lu;

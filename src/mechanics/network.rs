@@ -6,8 +6,9 @@
 //! equilibrium is `r = 0` (eq. 3.12 for chordae inner nodes; the quasi-static
 //! balance of the leaflet nodes in the mechanical mode).
 
+use super::iga_leaflet::{IgaLeaflets, IgaScratch};
 use super::kernels;
-use crate::case::{Case, ChordaKind, PointRef, Side};
+use crate::case::{Case, ChordaKind, LeafletModel, PointRef, Side};
 use crate::tissue::SegmentLaw;
 use crate::tissue::five_element::{self, ArmState, Params};
 use crate::{Real, Vec2};
@@ -164,6 +165,10 @@ pub struct Network {
     /// scaled by a factor going from 1 to 0, a homotopy from the state
     /// with the chorda to the state without it.
     pub fade: Option<Fade>,
+    /// The isogeometric leaflets (`leaflet.model = "iga"`, mechanical mode):
+    /// rods in place of `links` and `bends`, curve contact in place of
+    /// `contact`; `None` for the link chain.
+    pub iga: Option<Box<IgaLeaflets>>,
 }
 
 /// Segments whose force is scaled by `s` (see [`Network::fade`]).
@@ -261,6 +266,8 @@ pub struct Workspace {
     prof: super::lu::Profile,
     /// First non-zero row of each column of U.
     top: Vec<usize>,
+    /// Scratch of the isogeometric assembly (`None` for the link chain).
+    iga: Option<IgaScratch>,
 }
 
 impl Workspace {
@@ -276,13 +283,14 @@ impl Workspace {
             piv: vec![0; n],
             prof: super::lu::Profile::dense(n),
             top: vec![0; n],
+            iga: net.iga.as_deref().map(IgaScratch::new),
         }
     }
 
     /// Resizes after the network gained or lost free nodes or nodes.
     pub fn fit(&mut self, net: &Network) {
         let n = 2 * net.free_nodes.len();
-        if self.r.len() != n {
+        if self.r.len() != n || self.iga.is_some() != net.iga.is_some() {
             *self = Self::new(net);
         }
         if self.trial.len() != net.ref_pos.len() {
@@ -405,7 +413,30 @@ impl Network {
         let mut links = Vec::new();
         let mut bends = Vec::new();
         let mut contact = None;
-        if mode == Mode::Mechanical {
+        let mut iga = None;
+        if let (Mode::Mechanical, LeafletModel::Iga(mesh)) = (mode, case.leaflet_model) {
+            let (lf, nodes) = IgaLeaflets::build(case, mesh, &leaflet_nodes, names.len() as u32);
+            for side in 0..2 {
+                for (k, &g) in leaflet_nodes[side].iter().enumerate() {
+                    ref_pos[g as usize] = nodes.station_pos[side][k];
+                }
+            }
+            names.extend(nodes.names);
+            ref_pos.extend(nodes.pos);
+            free.resize(names.len(), false);
+            for c in &lf.ctrl {
+                for &g in &c[1..] {
+                    free[g as usize] = true;
+                }
+            }
+            // Zero stress at rest in the discrete reference geometry: the
+            // stations lie on the reference curve X_h (their case positions
+            // lie on the fitted leaflet it interpolates).
+            for sg in segments.iter_mut().filter(|sg| !sg.rest_given) {
+                sg.rest = (ref_pos[sg.b as usize] - ref_pos[sg.a as usize]).norm();
+            }
+            iga = Some(Box::new(lf));
+        } else if mode == Mode::Mechanical {
             let hinge_x = [case.leaflet(Side::AL).nodes[0].x, case.leaflet(Side::PL).nodes[0].x];
             for side in Side::BOTH {
                 let l = case.leaflet(side);
@@ -448,7 +479,10 @@ impl Network {
                 chains: leaflet_nodes.clone(),
             });
         }
-        let free_nodes = band_order(&free, &leaflet_nodes, &segments);
+        let free_nodes = match &iga {
+            Some(lf) => order_by_keys(&free, lf.band_keys(names.len()), &segments),
+            None => band_order(&free, &leaflet_nodes, &segments),
+        };
         let mut dof = vec![FIXED; names.len()];
         for (k, &g) in free_nodes.iter().enumerate() {
             dof[g as usize] = k as u32;
@@ -470,6 +504,53 @@ impl Network {
             thickness_mm: [case.leaflet(Side::AL).thickness_mm, case.leaflet(Side::PL).thickness_mm],
             visco: None,
             fade: None,
+            iga,
+        }
+    }
+
+    /// Writes the positions of the derived nodes (the interior stations of
+    /// isogeometric leaflets, combinations of control points) from the
+    /// others: call after changing free or prescribed positions by hand.
+    /// Nothing to do for the link chain.
+    #[inline]
+    pub fn sync(&self, x: &mut [Vec2]) {
+        if let Some(iga) = &self.iga {
+            iga.sync(x);
+        }
+    }
+
+    /// Whether node `g` is derived (an interior station of an isogeometric
+    /// leaflet): neither free nor prescribable.
+    pub fn is_derived(&self, g: u32) -> bool {
+        self.iga.as_ref().is_some_and(|i| i.derived_node(g as usize).is_some())
+    }
+
+    /// The nodes that carry a leaflet's unknowns, hinge first: its nodes for
+    /// the link chain, its control points for an isogeometric leaflet.
+    pub fn leaflet_chain(&self, side: usize) -> &[u32] {
+        match &self.iga {
+            Some(i) => &i.ctrl[side],
+            None => &self.leaflet_nodes[side],
+        }
+    }
+
+    /// The contact gap g, mm (`None` without contact).
+    pub fn contact_gap(&self) -> Option<Real> {
+        match (&self.contact, &self.iga) {
+            (Some(c), _) => Some(c.gap),
+            (None, Some(i)) => Some(i.contact.gap),
+            _ => None,
+        }
+    }
+
+    /// Changes the contact gap in place (the continuation that separates
+    /// leaflets overlapping at rest).
+    pub fn set_contact_gap(&mut self, gap: Real) {
+        if let Some(c) = self.contact.as_mut() {
+            c.gap = gap;
+        }
+        if let Some(i) = self.iga.as_mut() {
+            i.contact.gap = gap;
         }
     }
 
@@ -526,7 +607,10 @@ impl Network {
         for &g in nodes {
             free[g as usize] = false;
         }
-        self.free_nodes = band_order(&free, &self.leaflet_nodes, &self.segments);
+        self.free_nodes = match &self.iga {
+            Some(lf) => order_by_keys(&free, lf.band_keys(self.names.len()), &self.segments),
+            None => band_order(&free, &self.leaflet_nodes, &self.segments),
+        };
         self.dof = vec![FIXED; self.names.len()];
         for (k, &g) in self.free_nodes.iter().enumerate() {
             self.dof[g as usize] = k as u32;
@@ -578,6 +662,7 @@ impl Network {
         }
         x[g as usize] = pos;
         self.ref_pos[g as usize] = pos;
+        self.sync(x);
         if rederive {
             for s in self.segments.iter_mut().filter(|s| !s.rest_given && (s.a == g || s.b == g)) {
                 s.rest = (self.ref_pos[s.b as usize] - self.ref_pos[s.a as usize]).norm();
@@ -620,13 +705,17 @@ impl Network {
             r: ws.r.as_mut_slice(),
             jac: if jacobian { Some((ws.jac.as_mut_slice(), &mut ws.prof)) } else { None },
             n,
+            iga: self.iga.as_deref(),
         };
         for (k, s) in self.segments.iter().enumerate() {
             if !s.active {
                 continue;
             }
             let (a, b) = (s.a as usize, s.b as usize);
-            if self.dof[a] == FIXED && self.dof[b] == FIXED {
+            if self.dof[a] == FIXED
+                && self.dof[b] == FIXED
+                && !self.iga.as_ref().is_some_and(|i| i.derived_node(a).is_some() || i.derived_node(b).is_some())
+            {
                 continue;
             }
             let d = x[b] - x[a];
@@ -725,6 +814,9 @@ impl Network {
                 }
             }
         }
+        if let (Some(lf), Some(scratch)) = (self.iga.as_deref(), ws.iga.as_mut()) {
+            lf.assemble(x, dp, &mut asm, scratch);
+        }
         if jacobian {
             ws.prof.finish();
         }
@@ -750,6 +842,13 @@ fn band_order(free: &[bool], leaflet_nodes: &[Vec<u32>; 2], segments: &[ChordSeg
     for (k, &g) in leaflet_nodes[1].iter().enumerate() {
         key[g as usize] = (n_al + n_pl - k) as Real;
     }
+    order_by_keys(free, key, segments)
+}
+
+/// The free nodes sorted by `key` (the rank of each leaflet node along
+/// the chains, NaN elsewhere), after ranking the chordae's inner nodes
+/// (see [`band_order`]).
+fn order_by_keys(free: &[bool], mut key: Vec<Real>, segments: &[ChordSeg]) -> Vec<u32> {
     // Inner nodes: the mean key of their ranked neighbours, repeated until
     // nothing changes (a tree of inner nodes ranks from its leaflet ends).
     for _ in 0..free.len() {
@@ -806,17 +905,56 @@ pub fn max_node_norm(r: &DVector<Real>) -> Real {
     m
 }
 
-struct Asm<'a> {
+/// The assembly of residual and Jacobian by node (2 x 2 blocks), for the
+/// network's elements and the isogeometric leaflets.
+pub(super) struct Asm<'a> {
     dof: &'a [u32],
     r: &'a mut [Real],
     /// Column-major n x n, and the bounds of its non-zeros.
     jac: Option<(&'a mut [Real], &'a mut super::lu::Profile)>,
     n: usize,
+    /// The isogeometric leaflets, whose derived nodes (interior stations)
+    /// pass their forces and blocks on to their control points.
+    iga: Option<&'a IgaLeaflets>,
 }
 
 impl Asm<'_> {
+    /// Whether the Jacobian is being assembled.
     #[inline]
-    fn force(&mut self, n: usize, f: Vec2) {
+    pub(super) fn has_jacobian(&self) -> bool {
+        self.jac.is_some()
+    }
+
+    /// Adds the force `f` on node `n` (a derived node: R_i f on each of
+    /// its control points).
+    #[inline]
+    pub(super) fn force(&mut self, n: usize, f: Vec2) {
+        if let Some(iga) = self.iga
+            && let Some(d) = iga.derived_node(n)
+        {
+            for &(m, w) in &d.masters {
+                self.force_node(m as usize, f * w);
+            }
+            return;
+        }
+        self.force_node(n, f);
+    }
+
+    /// Adds the force `f` on a node that is not derived (a control point).
+    #[inline]
+    pub(super) fn force_ctrl(&mut self, n: u32, f: Vec2) {
+        self.force_node(n as usize, f);
+    }
+
+    /// Adds d(force on n)/d(x_m) for nodes that are not derived.
+    #[inline]
+    pub(super) fn block_ctrl(&mut self, n: u32, m: u32, k: &Matrix2<Real>) {
+        let (dn, dm) = (self.dof[n as usize], self.dof[m as usize]);
+        self.block_dof(dn, dm, k);
+    }
+
+    #[inline]
+    fn force_node(&mut self, n: usize, f: Vec2) {
         let d = self.dof[n];
         if d != FIXED {
             let i = 2 * d as usize;
@@ -825,9 +963,25 @@ impl Asm<'_> {
         }
     }
 
-    /// Adds d(force on n)/d(x_m).
+    /// Adds d(force on n)/d(x_m); a derived n or m expands to its control
+    /// points (R_i R_j k, or R_i k).
     #[inline]
-    fn block(&mut self, n: usize, m: usize, k: &Matrix2<Real>) {
+    pub(super) fn block(&mut self, n: usize, m: usize, k: &Matrix2<Real>) {
+        if let Some(iga) = self.iga {
+            let (a, b) = (iga.derived_node(n), iga.derived_node(m));
+            if a.is_some() || b.is_some() {
+                let (one_n, one_m) = ([(n as u32, 1.0)], [(m as u32, 1.0)]);
+                let ma = a.map_or(&one_n[..], |d| &d.masters[..]);
+                let mb = b.map_or(&one_m[..], |d| &d.masters[..]);
+                for &(i, wi) in ma {
+                    for &(j, wj) in mb {
+                        let (di, dj) = (self.dof[i as usize], self.dof[j as usize]);
+                        self.block_dof(di, dj, &(k * (wi * wj)));
+                    }
+                }
+                return;
+            }
+        }
         let (dn, dm) = (self.dof[n], self.dof[m]);
         self.block_dof(dn, dm, k);
     }
@@ -854,6 +1008,16 @@ impl Asm<'_> {
     /// d f / d x_b = k (an axial member): d f_a/d x_a = -k, and so on.
     #[inline(always)]
     fn pair(&mut self, a: usize, b: usize, k: &Matrix2<Real>) {
+        if let Some(iga) = self.iga
+            && (iga.derived_node(a).is_some() || iga.derived_node(b).is_some())
+        {
+            let mk = -k;
+            self.block(a, b, k);
+            self.block(a, a, &mk);
+            self.block(b, a, k);
+            self.block(b, b, &mk);
+            return;
+        }
         let (da, db) = (self.dof[a], self.dof[b]);
         let mk = -k;
         self.block_dof(da, db, k);

@@ -151,6 +151,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                 let g = g as usize;
                 ws.trial[g] = x[g] + Vec2::new(ws.dq[2 * k], ws.dq[2 * k + 1]) * f;
             }
+            net.sync(&mut ws.trial);
             let trial = std::mem::take(&mut ws.trial);
             let full = alpha == 1.0;
             ws.slack_band = band_next;
@@ -193,6 +194,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                     let g = g as usize;
                     ws.trial[g] = x[g] + Vec2::new(ws.dq[2 * k], ws.dq[2 * k + 1]) * cap;
                 }
+                net.sync(&mut ws.trial);
                 full_ok = !crosses(net, x, &ws.trial);
             }
             if !full_ok {
@@ -205,6 +207,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
         for &g in &net.free_nodes {
             x[g as usize] = ws.trial[g as usize];
         }
+        net.sync(x);
         if !jac_ready {
             ws.slack_band = band_next;
             res = net.assemble(x, dp, true, ws);
@@ -222,6 +225,9 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
 /// before also counts: a leaflet may not slip round the other one's hinge
 /// (a fixed node, which no path test sees), as the annulus would stop it.
 pub fn crosses(net: &Network, x0: &[Vec2], x1: &[Vec2]) -> bool {
+    if let Some(iga) = &net.iga {
+        return polylines_cross_on_step(&iga.polylines(x0), &iga.polylines(x1));
+    }
     let Some(c) = &net.contact else { return false };
     if links_cross(&c.chains, x1) && !links_cross(&c.chains, x0) {
         return true;
@@ -249,6 +255,82 @@ pub fn crosses(net: &Network, x0: &[Vec2], x1: &[Vec2]) -> bool {
         }
     }
     false
+}
+
+/// [`crosses`] on two curves sampled as polylines (the isogeometric
+/// leaflets, [`super::iga_leaflet::IgaLeaflets::polylines`]) at the start
+/// `p0` and the end `p1` of a step: a sample point's path through the
+/// other polyline, or polylines that cross at the end and not at the start.
+/// The first sample of each (the hinge) does not move.
+pub fn polylines_cross_on_step(p0: &[Vec<Vec2>; 2], p1: &[Vec<Vec2>; 2]) -> bool {
+    let cross = |p: &[Vec<Vec2>; 2]| first_crossing(&p[0], &p[1]).is_some();
+    if cross(p1) && !cross(p0) {
+        return true;
+    }
+    for side in 0..2 {
+        let (o0, o1) = (&p0[1 - side], &p1[1 - side]);
+        // Broad phase: the other polyline's box over the step.
+        let (olo, ohi) = o0
+            .iter()
+            .chain(o1.iter())
+            .fold((Vec2::repeat(Real::INFINITY), Vec2::repeat(Real::NEG_INFINITY)), |(lo, hi), p| {
+                (lo.inf(p), hi.sup(p))
+            });
+        for k in 1..p0[side].len() {
+            let (a, b) = (p0[side][k], p1[side][k]);
+            if (b - a).norm_squared() < 1e-24 {
+                continue;
+            }
+            let (lo, hi) = (a.inf(&b), a.sup(&b));
+            if hi.x < olo.x || lo.x > ohi.x || hi.y < olo.y || lo.y > ohi.y {
+                continue;
+            }
+            for j in 0..o0.len() - 1 {
+                let (la, lb) = (
+                    o0[j].inf(&o0[j + 1]).inf(&o1[j]).inf(&o1[j + 1]),
+                    o0[j].sup(&o0[j + 1]).sup(&o1[j]).sup(&o1[j + 1]),
+                );
+                if hi.x < la.x || lo.x > lb.x || hi.y < la.y || lo.y > lb.y {
+                    continue;
+                }
+                if segments_intersect(a, b, o1[j], o1[j + 1]) || segments_intersect(a, b, o0[j], o0[j + 1]) {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// The first pair of segments (i of `a`, j of `b`) of two polylines that
+/// properly intersect.
+pub fn first_crossing(a: &[Vec2], b: &[Vec2]) -> Option<(usize, usize)> {
+    let bbox = |p: &[Vec2]| {
+        p.iter().fold((Vec2::repeat(Real::INFINITY), Vec2::repeat(Real::NEG_INFINITY)), |(lo, hi), q| {
+            (lo.inf(q), hi.sup(q))
+        })
+    };
+    let (blo, bhi) = bbox(b);
+    let (alo, ahi) = bbox(a);
+    for i in 0..a.len().saturating_sub(1) {
+        let (lo, hi) = (a[i].inf(&a[i + 1]), a[i].sup(&a[i + 1]));
+        if hi.x < blo.x || lo.x > bhi.x || hi.y < blo.y || lo.y > bhi.y {
+            continue;
+        }
+        for j in 0..b.len().saturating_sub(1) {
+            let (l2, h2) = (b[j].inf(&b[j + 1]), b[j].sup(&b[j + 1]));
+            if h2.x < alo.x || l2.x > ahi.x || h2.y < alo.y || l2.y > ahi.y {
+                continue;
+            }
+            if hi.x < l2.x || lo.x > h2.x || hi.y < l2.y || lo.y > h2.y {
+                continue;
+            }
+            if segments_intersect(a[i], a[i + 1], b[j], b[j + 1]) {
+                return Some((i, j));
+            }
+        }
+    }
+    None
 }
 
 /// Whether a link of one chain properly intersects a link of the other.
@@ -376,6 +458,7 @@ pub fn pseudo_transient(
             let g = g as usize;
             ws.trial[g] = x[g] + Vec2::new(ws.dq[2 * k], ws.dq[2 * k + 1]) * cap;
         }
+        net.sync(&mut ws.trial);
         if crosses(net, x, &ws.trial) {
             delta = (4.0 * delta).clamp(scale * 1e-3, dmax);
             res = net.assemble(x, dp, true, ws);
@@ -384,6 +467,7 @@ pub fn pseudo_transient(
         for &g in &net.free_nodes {
             x[g as usize] = ws.trial[g as usize];
         }
+        net.sync(x);
         if 2.0 * big < s.max_step_mm {
             delta *= 0.5;
         } else if big > s.max_step_mm {

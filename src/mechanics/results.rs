@@ -62,6 +62,10 @@ pub struct Frame {
     pub coaptation_mm: Real,
     /// Prolapse height above the hinge line toward the atrium, mm.
     pub prolapse_mm: Real,
+    /// The control points of isogeometric leaflets (AL, PL), hinge first
+    /// (empty for the link chain): not points of the slice, but the
+    /// state the stations and the curves derive from.
+    pub control_points: Vec<(String, Vec<Vec2>)>,
 }
 
 /// Summary over a run (case-format.md).
@@ -109,7 +113,19 @@ pub fn segment_force(net: &Network, k: usize, x: &[Vec2]) -> Real {
 
 /// Reads the frame off positions `x` with segment forces `forces`.
 pub fn frame(net: &Network, x: &[Vec2], forces: &[Real], t_s: Real, dp_mmhg: Real, residual_n: Real) -> Frame {
-    let points = net.names.iter().cloned().zip(x.iter().copied()).collect();
+    let points = net
+        .names
+        .iter()
+        .cloned()
+        .zip(x.iter().copied())
+        .enumerate()
+        .filter(|(g, _)| !net.iga.as_ref().is_some_and(|i| i.is_interior_ctrl(*g as u32)))
+        .map(|(_, p)| p)
+        .collect();
+    let control_points = match &net.iga {
+        Some(iga) => ["AL", "PL"].iter().enumerate().map(|(s, n)| (n.to_string(), iga.control_points(s, x))).collect(),
+        None => Vec::new(),
+    };
     let segments: Vec<SegmentState> = net
         .segments
         .iter()
@@ -144,7 +160,7 @@ pub fn frame(net: &Network, x: &[Vec2], forces: &[Real], t_s: Real, dp_mmhg: Rea
         })
         .collect();
     let (coaptation_mm, prolapse_mm) = closure(net, x);
-    Frame { t_s, dp_mmhg, residual_n, points, segments, chordae, coaptation_mm, prolapse_mm }
+    Frame { t_s, dp_mmhg, residual_n, points, segments, chordae, coaptation_mm, prolapse_mm, control_points }
 }
 
 /// Static forces of every segment at `x`.
@@ -165,6 +181,9 @@ pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
 /// precision ([`super::coaptation`]); the height of the highest leaflet
 /// node, hinges excluded, above the hinge line toward the atrium.
 pub fn closure(net: &Network, x: &[Vec2]) -> (Real, Real) {
+    if let Some(iga) = &net.iga {
+        return iga.closure(x, COAPTATION_FACTOR);
+    }
     let gap = 0.5 * (net.thickness_mm[0] + net.thickness_mm[1]);
     let al = &net.leaflet_nodes[0];
     let pl = &net.leaflet_nodes[1];

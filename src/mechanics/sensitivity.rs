@@ -168,6 +168,9 @@ pub fn rest_lengths(
         for (i, &g) in net.free_nodes.iter().enumerate() {
             dx[g as usize] = Vec2::new(rhs[2 * i], rhs[2 * i + 1]);
         }
+        // The stations of isogeometric leaflets move with their control
+        // points (linearly).
+        net.sync(&mut dx);
         let dforce = (0..nseg)
             .map(|j| {
                 let sj = &net.segments[j];
@@ -189,6 +192,12 @@ pub fn rest_lengths(
 /// leaflet node (hinges excluded) along the atrial normal of the hinge line
 /// (as [`super::results::closure`] measures the prolapse).
 fn prolapse_direction(net: &Network, x: &[Vec2], dx: &[Vec2]) -> Real {
+    if net.iga.is_some() {
+        // The highest point of the curves moves with the curve there (the
+        // maximum's own shift along the curve does not change its height
+        // to first order): the directional derivative of the measure.
+        return directional(|y| super::results::closure(net, y).1, x, dx, 1e-6);
+    }
     let (al, pl) = (&net.leaflet_nodes[0], &net.leaflet_nodes[1]);
     let h0 = x[al[0] as usize];
     let t = x[pl[0] as usize] - h0;
@@ -224,6 +233,9 @@ pub fn directional(f: impl Fn(&[Vec2]) -> Real, x: &[Vec2], dx: &[Vec2], h: Real
 /// the reach of a PL link when it lies in the capsule of radius 1.05 g
 /// around it; per AL link the union of those parameter intervals).
 pub fn coaptation_mm(net: &Network, x: &[Vec2]) -> Real {
+    if net.iga.is_some() {
+        return super::results::closure(net, x).0;
+    }
     let reach = 1.05 * 0.5 * (net.thickness_mm[0] + net.thickness_mm[1]);
     let (al, pl) = (&net.leaflet_nodes[0], &net.leaflet_nodes[1]);
     let mut total = 0.0;

@@ -331,6 +331,9 @@ impl Nominal {
         for (b, k) in net.bends.iter_mut().zip(&self.kb) {
             b.kb = k * d.leaflet_factor;
         }
+        if let Some(iga) = net.iga.as_mut() {
+            iga.modulus_scale = d.leaflet_factor;
+        }
         out_critical.clear();
         for (c, ch) in net.chordae.iter().enumerate() {
             out_critical.push(match self.native_of[c] {
@@ -351,6 +354,9 @@ impl Nominal {
         }
         for (b, k) in net.bends.iter_mut().zip(&self.kb) {
             b.kb = *k;
+        }
+        if let Some(iga) = net.iga.as_mut() {
+            iga.modulus_scale = 1.0;
         }
         for (k, &g) in net.papillary_nodes.iter().enumerate() {
             x[g as usize] = self.papillary[k];

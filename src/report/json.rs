@@ -81,6 +81,10 @@ pub struct FrameJson {
     pub coaptation_mm: Real,
     /// Prolapse above the hinge line, mm.
     pub prolapse_mm: Real,
+    /// Extension (`leaflet.model = "iga"`): each leaflet's control points,
+    /// hinge first, [x, y] in mm; absent for the link chain.
+    #[serde(skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub control_points: std::collections::BTreeMap<String, Vec<[Real; 2]>>,
 }
 
 /// The summary.
@@ -165,6 +169,11 @@ pub fn frame_json(net: &Network, f: &Frame) -> FrameJson {
             .collect(),
         coaptation_mm: f.coaptation_mm,
         prolapse_mm: f.prolapse_mm,
+        control_points: f
+            .control_points
+            .iter()
+            .map(|(k, v)| (k.clone(), v.iter().map(|p| [p.x, p.y]).collect()))
+            .collect(),
     }
 }
 

@@ -318,45 +318,232 @@ impl Rod {
     /// 2(p+1) × 2(p+1), k[i][j] = ∂r_i/∂q_j) are overwritten. Neither
     /// allocates. Point forces are not included ([`Rod::point_force_into`]).
     pub fn element_into(&self, e: usize, q: &[Vec2], follower: Real, r: &mut [Real], k: Option<&mut [Real]>) {
+        self.element_into_scaled(e, q, follower, 1.0, r, k);
+    }
+
+    /// [`Rod::element_into`] with the section's stiffnesses EA and EI both
+    /// multiplied by `stiffness` (a sampled leaflet modulus factor: the
+    /// strain energy is linear in E; the follower load is not scaled).
+    pub fn element_into_scaled(
+        &self,
+        e: usize,
+        q: &[Vec2],
+        follower: Real,
+        stiffness: Real,
+        r: &mut [Real],
+        k: Option<&mut [Real]>,
+    ) {
+        // Monomorphised on the number of functions per element, so that the
+        // small loops unroll (the leaflet's degrees 2 to 6).
+        match self.degree() + 1 {
+            3 => self.element_w::<3>(e, q, follower, stiffness, r, k),
+            4 => self.element_w::<4>(e, q, follower, stiffness, r, k),
+            5 => self.element_w::<5>(e, q, follower, stiffness, r, k),
+            6 => self.element_w::<6>(e, q, follower, stiffness, r, k),
+            7 => self.element_w::<7>(e, q, follower, stiffness, r, k),
+            _ => self.element_dyn(e, q, follower, stiffness, r, k),
+        }
+    }
+
+    /// [`Rod::element_into_scaled`] for W = p + 1 functions per element.
+    fn element_w<const W: usize>(
+        &self,
+        e: usize,
+        q: &[Vec2],
+        follower: Real,
+        stiffness: Real,
+        r: &mut [Real],
+        k: Option<&mut [Real]>,
+    ) {
+        let el = &self.elements[e];
+        let mut re = [[0.0; 2]; W];
+        let mut qe = [Vec2::zeros(); W];
+        qe.copy_from_slice(&q[el.first..el.first + W]);
+        let want_k = k.is_some();
+        let mut ke = [[[[0.0; 2]; 2]; W]; W];
+        for qi in el.quad.clone() {
+            let t = &self.table[3 * W * qi..3 * W * (qi + 1)];
+            let mut r0 = [0.0; W];
+            let mut r1 = [0.0; W];
+            let mut r2 = [0.0; W];
+            r0.copy_from_slice(&t[..W]);
+            r1.copy_from_slice(&t[W..2 * W]);
+            r2.copy_from_slice(&t[2 * W..3 * W]);
+            let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
+            for j in 0..W {
+                a[0] += r1[j] * qe[j].x;
+                a[1] += r1[j] * qe[j].y;
+                b[0] += r2[j] * qe[j].x;
+                b[1] += r2[j] * qe[j].y;
+            }
+            let wq = self.quad[qi].weight;
+            let pe = point_energy(&self.quad[qi].rf, a, b, want_k);
+            // Internal force: -∂U/∂q_i = -(R_i' f_a + R_i'' f_b); follower
+            // load: +q R_i perp(a), perp(a) = (-a_y, a_x) = |a| n.
+            let fq = follower * wq;
+            let wq = wq * stiffness;
+            for i in 0..W {
+                re[i][0] -= wq * (r1[i] * pe.grad[0] + r2[i] * pe.grad[2]) + fq * r0[i] * a[1];
+                re[i][1] -= wq * (r1[i] * pe.grad[1] + r2[i] * pe.grad[3]) - fq * r0[i] * a[0];
+            }
+            if want_k {
+                let h = &pe.hess;
+                // The internal part is Bᵀ H B with B the rows (R', R'')
+                // per coordinate: T_j = H B_j (4 x 2) once per j, then the
+                // 2 x 2 block (i, j) = R_i' T_j[0..2] + R_i'' T_j[2..4],
+                // for j >= i only (H is symmetric), mirrored.
+                let mut tj = [[0.0; 8]; W];
+                for j in 0..W {
+                    for rr in 0..4 {
+                        for cj in 0..2 {
+                            tj[j][2 * rr + cj] = wq * (r1[j] * h[(rr, cj)] + r2[j] * h[(rr, 2 + cj)]);
+                        }
+                    }
+                }
+                for i in 0..W {
+                    let (a1, a2) = (r1[i], r2[i]);
+                    for j in i..W {
+                        let t = &tj[j];
+                        let v = [
+                            [a1 * t[0] + a2 * t[4], a1 * t[1] + a2 * t[5]],
+                            [a1 * t[2] + a2 * t[6], a1 * t[3] + a2 * t[7]],
+                        ];
+                        for ci in 0..2 {
+                            for cj in 0..2 {
+                                ke[i][j][ci][cj] -= v[ci][cj];
+                            }
+                        }
+                        if j > i {
+                            for ci in 0..2 {
+                                for cj in 0..2 {
+                                    ke[j][i][cj][ci] -= v[ci][cj];
+                                }
+                            }
+                        }
+                    }
+                    // d(q R_i perp(a))/dq_j = q R_i R_j' [[0, -1], [1, 0]].
+                    let fi = fq * r0[i];
+                    for j in 0..W {
+                        let s = fi * r1[j];
+                        ke[i][j][0][1] -= s;
+                        ke[i][j][1][0] += s;
+                    }
+                }
+            }
+        }
+        for i in 0..W {
+            r[2 * i] = re[i][0];
+            r[2 * i + 1] = re[i][1];
+        }
+        if let Some(k) = k {
+            let n = 2 * W;
+            for i in 0..W {
+                for ci in 0..2 {
+                    let row = &mut k[(2 * i + ci) * n..(2 * i + ci + 1) * n];
+                    for j in 0..W {
+                        row[2 * j] = ke[i][j][ci][0];
+                        row[2 * j + 1] = ke[i][j][ci][1];
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`Rod::element_into_scaled`] for any degree.
+    fn element_dyn(
+        &self,
+        e: usize,
+        q: &[Vec2],
+        follower: Real,
+        stiffness: Real,
+        r: &mut [Real],
+        k: Option<&mut [Real]>,
+    ) {
         let w = self.degree() + 1;
         let n = 2 * w;
         let el = &self.elements[e];
         r[..n].iter_mut().for_each(|v| *v = 0.0);
-        let mut k = k;
-        if let Some(k) = k.as_deref_mut() {
-            k[..n * n].iter_mut().for_each(|v| *v = 0.0);
+        // The element matrix accumulates in a fixed-size local array (the
+        // degree is at most MAX_DEGREE), copied out once.
+        const M: usize = 2 * (crate::iga::MAX_DEGREE + 1);
+        let want_k = k.is_some();
+        if !want_k {
+            for qi in el.quad.clone() {
+                let t = &self.table[3 * w * qi..3 * w * (qi + 1)];
+                let (r0, r1, r2) = (&t[..w], &t[w..2 * w], &t[2 * w..]);
+                let (a, b) = self.ab(q, el.first, qi, w);
+                let wq = self.quad[qi].weight;
+                let pe = point_energy(&self.quad[qi].rf, a, b, false);
+                let fq = follower * wq;
+                let wq = wq * stiffness;
+                for i in 0..w {
+                    r[2 * i] -= wq * (r1[i] * pe.grad[0] + r2[i] * pe.grad[2]) + fq * r0[i] * a[1];
+                    r[2 * i + 1] -= wq * (r1[i] * pe.grad[1] + r2[i] * pe.grad[3]) - fq * r0[i] * a[0];
+                }
+            }
+            return;
         }
+        let mut ke = [[0.0; M]; M];
         for qi in el.quad.clone() {
             let t = &self.table[3 * w * qi..3 * w * (qi + 1)];
             let (r0, r1, r2) = (&t[..w], &t[w..2 * w], &t[2 * w..]);
             let (a, b) = self.ab(q, el.first, qi, w);
             let wq = self.quad[qi].weight;
-            let pe = point_energy(&self.quad[qi].rf, a, b, k.is_some());
+            let pe = point_energy(&self.quad[qi].rf, a, b, want_k);
             // Internal force: -∂U/∂q_i = -(R_i' f_a + R_i'' f_b); follower
             // load: +q R_i perp(a), perp(a) = (-a_y, a_x) = |a| n.
             let fq = follower * wq;
+            let wq = wq * stiffness;
             for i in 0..w {
                 r[2 * i] -= wq * (r1[i] * pe.grad[0] + r2[i] * pe.grad[2]) + fq * r0[i] * a[1];
                 r[2 * i + 1] -= wq * (r1[i] * pe.grad[1] + r2[i] * pe.grad[3]) - fq * r0[i] * a[0];
             }
-            if let Some(k) = k.as_deref_mut() {
+            if want_k {
                 let h = &pe.hess;
-                for i in 0..w {
-                    for j in 0..w {
-                        let (c11, c12, c21, c22) = (r1[i] * r1[j], r1[i] * r2[j], r2[i] * r1[j], r2[i] * r2[j]);
-                        for (ci, cj) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-                            let v = c11 * h[(ci, cj)]
-                                + c12 * h[(ci, 2 + cj)]
-                                + c21 * h[(2 + ci, cj)]
-                                + c22 * h[(2 + ci, 2 + cj)];
-                            k[(2 * i + ci) * n + 2 * j + cj] -= wq * v;
+                // The internal part is Bᵀ H B with B the rows (R', R'')
+                // per coordinate: T_j = H B_j (4 x 2) once per j, then the
+                // 2 x 2 block (i, j) = R_i' T_j[0..2] + R_i'' T_j[2..4],
+                // for j >= i only (H is symmetric), mirrored.
+                let mut tj = [[0.0; 8]; crate::iga::MAX_DEGREE + 1];
+                for j in 0..w {
+                    for rr in 0..4 {
+                        for cj in 0..2 {
+                            tj[j][2 * rr + cj] = wq * (r1[j] * h[(rr, cj)] + r2[j] * h[(rr, 2 + cj)]);
                         }
-                        // d(q R_i perp(a))/dq_j = q R_i R_j' [[0, -1], [1, 0]].
-                        let s = fq * r0[i] * r1[j];
-                        k[(2 * i) * n + 2 * j + 1] -= s;
-                        k[(2 * i + 1) * n + 2 * j] += s;
                     }
                 }
+                for i in 0..w {
+                    let (a1, a2) = (r1[i], r2[i]);
+                    for j in i..w {
+                        let t = &tj[j];
+                        let v00 = a1 * t[0] + a2 * t[4];
+                        let v01 = a1 * t[1] + a2 * t[5];
+                        let v10 = a1 * t[2] + a2 * t[6];
+                        let v11 = a1 * t[3] + a2 * t[7];
+                        ke[2 * i][2 * j] -= v00;
+                        ke[2 * i][2 * j + 1] -= v01;
+                        ke[2 * i + 1][2 * j] -= v10;
+                        ke[2 * i + 1][2 * j + 1] -= v11;
+                        if j > i {
+                            ke[2 * j][2 * i] -= v00;
+                            ke[2 * j + 1][2 * i] -= v01;
+                            ke[2 * j][2 * i + 1] -= v10;
+                            ke[2 * j + 1][2 * i + 1] -= v11;
+                        }
+                    }
+                    // d(q R_i perp(a))/dq_j = q R_i R_j' [[0, -1], [1, 0]].
+                    let fi = fq * r0[i];
+                    for j in 0..w {
+                        let s = fi * r1[j];
+                        ke[2 * i][2 * j + 1] -= s;
+                        ke[2 * i + 1][2 * j] += s;
+                    }
+                }
+            }
+        }
+        if let Some(k) = k {
+            for (i, row) in ke.iter().enumerate().take(n) {
+                k[i * n..(i + 1) * n].copy_from_slice(&row[..n]);
             }
         }
     }
