@@ -258,10 +258,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Check { case, json: out } => {
             let c = load(&case)?;
-            let doc = json::check_json(&c);
+            let est = chordplan::mechanics::discretisation::estimate(&c);
+            let mut doc = json::check_json(&c);
+            doc.discretisation = Some(json::discretisation_json(&c, &est));
             match out {
                 Some(p) => emit(&p, &doc)?,
-                None => print!("{}", check_text(&c)),
+                None => print!("{}{}", check_text(&c), table::discretisation_text(&c, &est)),
             }
             Ok(ExitCode::SUCCESS)
         }

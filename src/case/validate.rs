@@ -346,7 +346,10 @@ fn build_leaflet_model(raw: &RawLeaflets, leaflets: &[Leaflet; 2], lp: &FieldPat
                 ((IGA_DEFAULT_ELEMENTS_PER_LINK * leaflets[side as usize].links) as i64, lp.key("elements"))
             }
         };
-        if !(1..=IGA_MAX_ELEMENTS as i64).contains(&n) {
+        // The shared `leaflet.elements` is reported once, not per leaflet.
+        let shared_reported =
+            own.is_none() && side == Side::PL && raw.sides.get("AL").is_none_or(|l| l.elements.is_none());
+        if !(1..=IGA_MAX_ELEMENTS as i64).contains(&n) && !shared_reported {
             ctx.err(&path, format!("{n} is out of range: expected 1 to {IGA_MAX_ELEMENTS} elements per leaflet"));
         }
         elements[side as usize] = n.clamp(1, IGA_MAX_ELEMENTS as i64) as usize;

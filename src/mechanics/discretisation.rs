@@ -183,6 +183,14 @@ pub fn label(case: &Case) -> String {
     }
 }
 
+/// The convergence order r assumed for `case`'s model.
+pub fn order(case: &Case) -> Real {
+    match case.leaflet_model {
+        LeafletModel::Links => LINK_ORDER,
+        LeafletModel::Iga(_) => IGA_ORDER,
+    }
+}
+
 /// The discretisation error estimate of `case` from two solves (module
 /// docs). `Err` says which solve failed (a flail valve, say).
 pub fn estimate(case: &Case) -> Result<Estimate, String> {
@@ -190,10 +198,7 @@ pub fn estimate(case: &Case) -> Result<Estimate, String> {
     let at_case = answer(case).map_err(|e| format!("at the case's discretisation ({}): {e}", label(case)))?;
     let refined_answer =
         answer(&fine_case).map_err(|e| format!("at the refined discretisation ({}): {e}", label(&fine_case)))?;
-    let order = match case.leaflet_model {
-        LeafletModel::Links => LINK_ORDER,
-        LeafletModel::Iga(_) => IGA_ORDER,
-    };
+    let order = order(case);
     let k = 2f64.powf(order);
     let factor = k / (k - 1.0);
     let force_error_n: Vec<Real> =

@@ -301,6 +301,121 @@ pub struct CheckJson {
     /// (`PL:edge-4mm`) and the node it maps to; absent when none is used.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub node_names: Vec<CheckNodeName>,
+    /// Extension (issue 13): the leaflet model and its mesh.
+    pub leaflet_model: CheckLeafletModel,
+    /// Extension (issue 13): the discretisation error estimate from two
+    /// refinements (`chordplan check` fills it; absent when not computed).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub discretisation: Option<CheckDiscretisation>,
+}
+
+/// The leaflet model of a case (`leaflet.model`, docs/iga.md).
+#[derive(Serialize)]
+pub struct CheckLeafletModel {
+    /// `links` or `iga`.
+    pub model: String,
+    /// Degree of the isogeometric rods (absent for links).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub degree: Option<usize>,
+    /// Elements of each isogeometric leaflet (absent for links).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elements: Option<std::collections::BTreeMap<String, usize>>,
+}
+
+/// The discretisation error estimate (`mechanics::discretisation::estimate`).
+#[derive(Serialize)]
+pub struct CheckDiscretisation {
+    /// `estimated`, or `not_available` when a solve failed.
+    pub status: String,
+    /// Why it is not available (the failed solve's status).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The case's discretisation (`links 10/8`, `iga p=3, 10/8 elements`).
+    pub coarse: String,
+    /// The refined one (twice the links or the elements).
+    pub fine: String,
+    /// Convergence order r used by Richardson's estimate.
+    pub order: Real,
+    /// Per chorda: the case's force, the refined force and the estimated
+    /// error of the case's force, N.
+    pub chordae: Vec<CheckChordaError>,
+    /// Largest |force error| relative to the largest chorda force.
+    pub max_rel_force_error: Real,
+    /// Coaptation at the case's and the refined discretisation, and the
+    /// estimated error of the case's, mm.
+    pub coaptation_mm: [Real; 3],
+    /// The same for prolapse, mm.
+    pub prolapse_mm: [Real; 3],
+}
+
+/// One chorda's discretisation error.
+#[derive(Serialize)]
+pub struct CheckChordaError {
+    /// Chorda name.
+    pub name: String,
+    /// Force at the case's discretisation, N.
+    pub force_n: Real,
+    /// Force at the refined discretisation, N.
+    pub refined_force_n: Real,
+    /// Richardson's estimate of the error of `force_n`, N.
+    pub error_n: Real,
+}
+
+/// The `leaflet_model` entry of the `check` document.
+pub fn leaflet_model_json(case: &Case) -> CheckLeafletModel {
+    match case.leaflet_model {
+        crate::case::LeafletModel::Links => CheckLeafletModel { model: "links".into(), degree: None, elements: None },
+        crate::case::LeafletModel::Iga(m) => CheckLeafletModel {
+            model: "iga".into(),
+            degree: Some(m.degree),
+            elements: Some(
+                [("AL".to_string(), m.elements[0]), ("PL".to_string(), m.elements[1])].into_iter().collect(),
+            ),
+        },
+    }
+}
+
+/// The `discretisation` entry of the `check` document from the estimate
+/// (or the reason it failed).
+pub fn discretisation_json(
+    case: &Case,
+    est: &Result<crate::mechanics::discretisation::Estimate, String>,
+) -> CheckDiscretisation {
+    use crate::mechanics::discretisation as d;
+    match est {
+        Ok(e) => CheckDiscretisation {
+            status: "estimated".into(),
+            reason: None,
+            coarse: e.coarse.clone(),
+            fine: e.fine.clone(),
+            order: e.order,
+            chordae: case
+                .chordae
+                .iter()
+                .enumerate()
+                .map(|(k, c)| CheckChordaError {
+                    name: c.name.clone(),
+                    force_n: e.at_case.chorda_forces[k],
+                    refined_force_n: e.refined.chorda_forces[k],
+                    error_n: e.force_error_n[k],
+                })
+                .collect(),
+            max_rel_force_error: e.max_rel_force_error,
+            coaptation_mm: [e.at_case.coaptation_mm, e.refined.coaptation_mm, e.coaptation_error_mm],
+            prolapse_mm: [e.at_case.prolapse_mm, e.refined.prolapse_mm, e.prolapse_error_mm],
+        },
+        Err(why) => CheckDiscretisation {
+            status: "not_available".into(),
+            reason: Some(why.clone()),
+            coarse: d::label(case),
+            fine: d::label(&d::refined(case)),
+            order: d::order(case),
+            chordae: Vec::new(),
+            max_rel_force_error: Real::NAN,
+            coaptation_mm: [Real::NAN; 3],
+            prolapse_mm: [Real::NAN; 3],
+        },
+    }
 }
 
 /// How a distance-from-edge name was mapped to a node.
@@ -414,6 +529,8 @@ pub fn check_json(case: &Case) -> CheckJson {
                 from_edge_mm: a.actual_mm,
             })
             .collect(),
+        leaflet_model: leaflet_model_json(case),
+        discretisation: None,
     }
 }
 

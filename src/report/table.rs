@@ -402,3 +402,60 @@ pub fn node_table(case: &crate::case::Case) -> String {
     }
     s
 }
+
+/// The `check` lines of the leaflet model and of the discretisation error
+/// estimate (issue 13, docs/iga.md).
+pub fn discretisation_text(
+    case: &crate::case::Case,
+    est: &Result<crate::mechanics::discretisation::Estimate, String>,
+) -> String {
+    use crate::mechanics::discretisation as d;
+    let mut s = String::new();
+    let _ = match case.leaflet_model {
+        crate::case::LeafletModel::Links => writeln!(s, "  leaflet model: links (the paper's chain of links)"),
+        crate::case::LeafletModel::Iga(m) => writeln!(
+            s,
+            "  leaflet model: iga (Kirchhoff rods), degree {}, {} elements on AL and {} on PL",
+            m.degree, m.elements[0], m.elements[1]
+        ),
+    };
+    match est {
+        Err(why) => {
+            let _ = writeln!(
+                s,
+                "  discretisation error: not available ({} against {}): {why}",
+                d::label(case),
+                d::label(&d::refined(case))
+            );
+        }
+        Ok(e) => {
+            let _ = writeln!(
+                s,
+                "  discretisation error at peak pressure ({} against {}, Richardson with order {}): largest chorda force error {:.2} % of the peak force",
+                e.coarse,
+                e.fine,
+                e.order,
+                100.0 * e.max_rel_force_error
+            );
+            let _ = writeln!(s, "    {:<16} {:>10} {:>12} {:>10}", "chorda", "force [N]", "refined [N]", "error [N]");
+            for (k, c) in case.chordae.iter().enumerate() {
+                let _ = writeln!(
+                    s,
+                    "    {:<16} {:>10.4} {:>12.4} {:>+10.4}",
+                    c.name, e.at_case.chorda_forces[k], e.refined.chorda_forces[k], e.force_error_n[k]
+                );
+            }
+            let _ = writeln!(
+                s,
+                "    coaptation {:.2} mm (refined {:.2}, error {:+.2}), prolapse {:.2} mm (refined {:.2}, error {:+.2})",
+                e.at_case.coaptation_mm,
+                e.refined.coaptation_mm,
+                e.coaptation_error_mm,
+                e.at_case.prolapse_mm,
+                e.refined.prolapse_mm,
+                e.prolapse_error_mm
+            );
+        }
+    }
+    s
+}
