@@ -1,0 +1,291 @@
+//! Isogeometric leaflets in the valve (issue 13, `leaflet.model = "iga"`):
+//! the analytic Jacobian of the coupled residual (rods, chordae at the
+//! stations, follower pressure, curve-to-curve contact) against central
+//! differences, and `simulate`, `plan`, `compare`, `simulate --cycle` and
+//! `check` run from the outside on an isogeometric case.
+
+mod common;
+
+use chordplan::Vec2;
+use chordplan::case::{self, Case, IgaMesh};
+use chordplan::mechanics::discretisation::{self, with_iga};
+use chordplan::mechanics::network::{Mode, Network, Workspace};
+use common::*;
+use proptest::prelude::*;
+use serde_json::Value;
+
+/// Largest |J - J_fd| and the largest |J| entry; every perturbation of a
+/// control point moves the stations derived from it (`Network::sync`).
+fn jacobian_error(net: &Network, x: &[Vec2], dp: f64) -> (f64, f64) {
+    let mut ws = Workspace::new(net);
+    net.assemble(x, dp, true, &mut ws);
+    let jac = ws.jac.clone();
+    let n = net.n_unknowns();
+    let h = 1e-6;
+    let scale = jac.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut worst: f64 = 0.0;
+    let mut xp = x.to_vec();
+    for (k, &g) in net.free_nodes.iter().enumerate() {
+        for c in 0..2 {
+            let g = g as usize;
+            xp[g][c] = x[g][c] + h;
+            net.sync(&mut xp);
+            net.assemble(&xp, dp, false, &mut ws);
+            let rp = ws.r.clone();
+            xp[g][c] = x[g][c] - h;
+            net.sync(&mut xp);
+            net.assemble(&xp, dp, false, &mut ws);
+            let rm = ws.r.clone();
+            xp[g][c] = x[g][c];
+            for i in 0..n {
+                let fd = (rp[i] - rm[i]) / (2.0 * h);
+                worst = worst.max((fd - jac[(i, 2 * k + c)]).abs());
+            }
+        }
+    }
+    net.sync(&mut xp);
+    (worst, scale)
+}
+
+fn intact() -> Case {
+    case::load(&problems().join("intact.toml")).unwrap()
+}
+
+/// The isogeometric network of the reference valve with `mesh`.
+fn iga_net(p: usize, el: [usize; 2]) -> Network {
+    Network::build(&with_iga(&intact(), IgaMesh { degree: p, elements: el }), Mode::Mechanical)
+}
+
+fn displaced(net: &Network, d: &[(f64, f64)]) -> Vec<Vec2> {
+    let mut x = net.ref_pos.clone();
+    for (k, &g) in net.free_nodes.iter().enumerate() {
+        x[g as usize] += Vec2::new(d[k % d.len()].0, d[k % d.len()].1);
+    }
+    net.sync(&mut x);
+    x
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, rng_seed: proptest::test_runner::RngSeed::Fixed(20261215), .. ProptestConfig::default() })]
+
+    /// Random control point displacements and pressure, degrees 2-4:
+    /// stretching, bending, follower pressure, chordae on derived stations.
+    #[test]
+    fn iga_valve_jacobian_matches_central_differences(
+        d in proptest::collection::vec((-0.3..0.3f64, -0.3..0.3f64), 40),
+        dp_mmhg in 0.0..150.0f64,
+        p in 2usize..=4,
+        refine in 1usize..=2,
+    ) {
+        let net = iga_net(p, [5 * refine, 4 * refine]);
+        let x = displaced(&net, &d);
+        let (err, scale) = jacobian_error(&net, &x, dp_mmhg * chordplan::MMHG_TO_N_PER_MM2);
+        prop_assert!(err < 1e-6 * scale.max(1.0), "err {err} scale {scale}");
+    }
+
+    /// The coaptation zone pushed into contact: the posterior leaflet's
+    /// control points moved toward the anterior one until the curves are
+    /// inside the gap at some Gauss points (curve-to-curve penalty, with
+    /// the moving closest point's second-order terms).
+    #[test]
+    fn curve_contact_jacobian_matches_central_differences(
+        push in 0.1..0.9f64,
+        d in proptest::collection::vec((-0.1..0.1f64, -0.1..0.1f64), 40),
+        p in 2usize..=4,
+    ) {
+        let net = iga_net(p, [10, 8]);
+        let mut x = displaced(&net, &d);
+        let iga = net.iga.as_ref().unwrap();
+        let pl = iga.ctrl[1].clone();
+        for &g in &pl[pl.len() / 2..] {
+            x[g as usize].x -= push;
+        }
+        net.sync(&mut x);
+        let gap = iga.contact.gap;
+        let clearance = iga.clearance(&x, 2.0 * gap);
+        prop_assume!(clearance < gap && clearance > 0.05 * gap);
+        let (err, scale) = jacobian_error(&net, &x, 110.0 * chordplan::MMHG_TO_N_PER_MM2);
+        prop_assert!(err < 1e-6 * scale.max(1.0), "err {err} scale {scale} (clearance {clearance} of gap {gap})");
+    }
+}
+
+/// At least some of the contact cases above are really in contact.
+#[test]
+fn pushed_leaflets_are_in_contact() {
+    let net = iga_net(3, [10, 8]);
+    let mut x = net.ref_pos.clone();
+    let iga = net.iga.as_ref().unwrap();
+    let gap = iga.contact.gap;
+    let before = iga.clearance(&x, 10.0 * gap);
+    let pl = iga.ctrl[1].clone();
+    for &g in &pl[pl.len() / 2..] {
+        x[g as usize].x -= 0.5;
+    }
+    net.sync(&mut x);
+    let after = iga.clearance(&x, 10.0 * gap);
+    assert!(after < gap && after < before, "clearance {before} -> {after}, gap {gap}");
+}
+
+fn json_of(args: &[&str]) -> (Option<i32>, Value) {
+    let o = run(args);
+    let v = serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
+    (o.status.code(), v)
+}
+
+fn chorda_forces(frame: &Value) -> Vec<(String, f64)> {
+    frame["chordae"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| (c["name"].as_str().unwrap().to_string(), c["force_n"].as_f64().unwrap()))
+        .collect()
+}
+
+/// `simulate` on the problem case: converged, the stations as points, the
+/// control points as an extension, and forces within 1 % of the peak force
+/// of an independent much finer solve (quartic, 80/64 elements), as its
+/// description claims.
+#[test]
+fn simulate_iga_case_from_the_cli() {
+    let case = problems().join("intact-iga.toml");
+    let (code, v) = json_of(&["simulate", case.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(code, Some(0));
+    assert_eq!(v["status"], "converged");
+    let f = &v["frames"][0];
+    assert!(f["residual_n"].as_f64().unwrap() < 1e-9);
+    assert!(f["points"]["AL:5"].is_array() && f["points"]["PL:8"].is_array());
+    assert!(f["points"].get("AL:P1").is_none(), "control points are not points of the slice");
+    assert_eq!(f["control_points"]["AL"].as_array().unwrap().len(), 40 + 3);
+    assert_eq!(f["control_points"]["PL"].as_array().unwrap().len(), 32 + 3);
+    let c = case::load(&case).unwrap();
+    let fine = discretisation::answer(&with_iga(&c, IgaMesh { degree: 4, elements: [80, 64] })).unwrap();
+    let forces = chorda_forces(f);
+    let peak = forces.iter().fold(0.0f64, |m, (_, v)| m.max(*v));
+    for ((name, got), want) in forces.iter().zip(&fine.chorda_forces) {
+        assert!((got - want).abs() < 0.01 * peak, "{name}: {got} vs fine {want}");
+    }
+    let coapt = f["coaptation_mm"].as_f64().unwrap();
+    assert!((coapt - fine.coaptation_mm).abs() < 0.05, "coaptation {coapt} vs fine {}", fine.coaptation_mm);
+    // The stations are on the curve: AL:10 is the free-edge control point.
+    let edge = f["points"]["AL:10"].as_array().unwrap();
+    let last = f["control_points"]["AL"].as_array().unwrap().last().unwrap().as_array().unwrap();
+    assert_eq!(edge, last);
+}
+
+/// `simulate --cycle` with isogeometric leaflets converges and reports its
+/// status and peak.
+#[test]
+fn cycle_iga_case_from_the_cli() {
+    let case = problems().join("intact-iga.toml");
+    let dir = scratch("iga_cycle");
+    let out = dir.join("cycle.json");
+    let o = run(&["simulate", case.to_str().unwrap(), "--cycle", "--dt-ms", "5", "--json", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["status"], "converged");
+    let peak = v["summary"]["peak_force_n"].as_f64().unwrap_or_else(|| panic!("{}", v["summary"]));
+    assert!(peak > 0.1 && peak.is_finite());
+}
+
+/// A regurgitation case with isogeometric leaflets (one neochord, three
+/// attachment nodes, for speed): `plan` ranks feasible plans, and `compare`
+/// of the best plan's layout gives the same peak force.
+#[test]
+fn plan_and_compare_iga_case_from_the_cli() {
+    let dir = scratch("iga_plan");
+    let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml"))
+        .unwrap()
+        .replacen("[leaflet.AL]", "[leaflet]\nmodel = \"iga\"\ndegree = 3\nelements = 20\n\n[leaflet.AL]", 1)
+        .replace("max_neochordae = 2", "max_neochordae = 1")
+        .replace(
+            "attach = [\"PL:5\", \"PL:6\", \"PL:7\", \"PL:8\", \"AL:9\", \"AL:10\"]",
+            "attach = [\"PL:6\", \"PL:7\", \"PL:8\"]",
+        )
+        .replace("coaptation_min_mm = 4.0", "coaptation_min_mm = 1.0");
+    let path = dir.join("reg-iga.toml");
+    std::fs::write(&path, &text).unwrap();
+    let (code, v) = json_of(&["plan", path.to_str().unwrap(), "--samples", "0", "--json", "-"]);
+    assert_eq!(code, Some(0), "{v}");
+    let best = &v["plans"][0];
+    assert_eq!(best["qualifies"], true, "{best}");
+    let neo = &best["neochordae"][0];
+    let layouts = format!(
+        "[[layout]]\nname = \"best\"\nneochordae = [{{ anchor = {}, attach = {}, length_mm = {:?} }}]\n[[layout]]\nname = \"none\"\n",
+        neo["anchor"],
+        neo["attach"],
+        neo["length_mm"].as_f64().unwrap()
+    );
+    let lay = dir.join("layouts.toml");
+    std::fs::write(&lay, layouts).unwrap();
+    let (_, c) = json_of(&["compare", path.to_str().unwrap(), lay.to_str().unwrap(), "--json", "-"]);
+    let ls = c["layouts"].as_array().unwrap();
+    let (a, b) = (ls[0]["peak_force_n"].as_f64().unwrap(), best["peak_force_n"].as_f64().unwrap());
+    assert!((a - b).abs() < 1e-6 * b, "compare {a} vs plan {b}");
+    // Without the neochord the posterior margin is unheld: worse or flail.
+    assert!(ls[1]["feasible"] != true || ls[1]["peak_force_n"].as_f64().unwrap() >= a);
+}
+
+/// A posterior leaflet no chorda holds is flail with isogeometric leaflets
+/// too: status, exit 1, no forces.
+#[test]
+fn unheld_iga_leaflet_is_flail_and_reports_no_forces() {
+    let dir = scratch("iga_flail");
+    let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml"))
+        .unwrap()
+        .replacen("[leaflet.AL]", "[leaflet]\nmodel = \"iga\"\n\n[leaflet.AL]", 1)
+        .replace("name = \"P-basal\"\n", "name = \"P-basal\"\nstate = \"ruptured\"\n");
+    let path = dir.join("flail.toml");
+    std::fs::write(&path, &text).unwrap();
+    let out = dir.join("flail.json");
+    let r = run(&["simulate", path.to_str().unwrap(), "--json", out.to_str().unwrap()]);
+    assert_eq!(r.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("flail"));
+    assert!(!String::from_utf8_lossy(&r.stdout).contains("force [N]"));
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["status"], "flail");
+    assert!(v["frames"].as_array().unwrap().is_empty());
+    // check still validates it and says why no estimate is available.
+    let (code, c) = json_of(&["check", path.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(code, Some(0));
+    assert_eq!(c["discretisation"]["status"], "not_available");
+    assert!(c["discretisation"]["reason"].as_str().unwrap().contains("flail"));
+}
+
+/// `check` reports the model and the two-refinement error estimate, in
+/// text and JSON, and the estimate brackets the truth: the 10/8 default
+/// mesh's estimated error of each chorda force is within a factor of the
+/// error against a much finer solve.
+#[test]
+fn check_reports_the_discretisation_estimate() {
+    let case = problems().join("intact-iga.toml");
+    let o = run(&["check", case.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("leaflet model: iga (Kirchhoff rods), degree 3, 40 elements on AL and 32 on PL"), "{text}");
+    assert!(
+        text.contains("discretisation error at peak pressure (iga p=3, 40/32 elements against iga p=3, 80/64"),
+        "{text}"
+    );
+    let (code, v) = json_of(&["check", case.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(code, Some(0));
+    assert_eq!(v["leaflet_model"]["model"], "iga");
+    assert_eq!(v["leaflet_model"]["elements"]["PL"], 32);
+    let d = &v["discretisation"];
+    assert_eq!(d["status"], "estimated");
+    assert_eq!(d["chordae"].as_array().unwrap().len(), 9);
+    assert!(d["max_rel_force_error"].as_f64().unwrap() < 0.01);
+    // The link chain's case: its estimate says it is far less accurate.
+    let (_, l) = json_of(&["check", problems().join("intact.toml").to_str().unwrap(), "--json", "-"]);
+    assert_eq!(l["leaflet_model"]["model"], "links");
+    assert_eq!(l["discretisation"]["fine"], "links 20/16");
+    assert!(l["discretisation"]["max_rel_force_error"].as_f64().unwrap() > 0.02);
+    // The estimate of a coarse isogeometric mesh against its true error.
+    let c = with_iga(&case::load(&case).unwrap(), IgaMesh { degree: 3, elements: [20, 16] });
+    let est = discretisation::estimate(&c).unwrap();
+    let fine = discretisation::answer(&with_iga(&c, IgaMesh { degree: 4, elements: [80, 64] })).unwrap();
+    let peak = fine.chorda_forces.iter().fold(0.0f64, |m, v| m.max(*v));
+    let true_err =
+        est.at_case.chorda_forces.iter().zip(&fine.chorda_forces).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let ratio = est.max_rel_force_error * peak / true_err;
+    assert!((0.3..3.0).contains(&ratio), "estimated {} vs true {true_err}", est.max_rel_force_error * peak);
+}
