@@ -1,8 +1,10 @@
 //! Isogeometric kernels: the trivariate stiffness (thesis eqs. 13-16) per
 //! quadrature point and per element, set beside the thesis's Matlab timing
 //! (3.57 s per quadrature point for its hemispherical test shell, 1.65 s
-//! for its simulated aortic valve), and the Kirchhoff rod's assembly and
-//! solve.
+//! for its simulated aortic valve), the Kirchhoff rod's assembly and
+//! solve, and the peak solve of the reference valve (problems/intact.toml)
+//! with isogeometric leaflets beside the link chain's (issue 13: at a mesh
+//! fine enough for 1 % forces, target at most 5x the link chain).
 
 use chordplan::Vec2;
 use chordplan::iga::elasticity::{Elastic, Material};
@@ -66,5 +68,41 @@ fn rod(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, stiffness, rod);
+/// The peak solve from rest of the reference valve: the link chain of the
+/// case (10/8 links, 9 % force error), the link chain refined to 40/32
+/// (under 1 % of the peak force), and cubic isogeometric leaflets on
+/// 20/16 (under 1 % of the peak force) and 40/32 elements (every chorda
+/// carrying 5 % of the peak within 1 %), docs/iga.md.
+fn valve(c: &mut Criterion) {
+    use chordplan::case::{self, IgaMesh};
+    use chordplan::mechanics::discretisation::{with_iga, with_links};
+    use chordplan::mechanics::mechanical;
+    use chordplan::mechanics::network::{Mode, Network, Workspace};
+    let case = case::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/intact.toml")).unwrap();
+    let dp = case.pressure.peak_mmhg * chordplan::MMHG_TO_N_PER_MM2;
+    let mut g = c.benchmark_group("valve_peak_from_rest_intact");
+    let variants = [
+        ("links_10_8", case.clone()),
+        ("links_40_32", with_links(&case, 4)),
+        ("iga_p3_20_16", with_iga(&case, IgaMesh { degree: 3, elements: [20, 16] })),
+        ("iga_p3_40_32", with_iga(&case, IgaMesh { degree: 3, elements: [40, 32] })),
+    ];
+    for (name, cv) in variants {
+        let net = Network::build(&cv, Mode::Mechanical);
+        let mut ws = Workspace::new(&net);
+        let mut x = net.ref_pos.clone();
+        let rep = mechanical::solve_from_rest(&net, &mut x, dp, &mut ws);
+        assert!(rep.status.is_converged(), "{name}: {rep:?}");
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                x.copy_from_slice(&net.ref_pos);
+                let r = mechanical::solve_from_rest(black_box(&net), &mut x, dp, &mut ws);
+                black_box(r.residual_n)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, stiffness, rod, valve);
 criterion_main!(benches);
