@@ -467,7 +467,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Check { case, json: out } => {
             let c = load(&case)?;
             let to_stdout = check_outputs(&[out.as_deref().map(|p| Out::File("--json", p))], &[&case])?;
-            let doc = json::check_json(&c);
+            let est = chordplan::mechanics::discretisation::estimate(&c);
+            let mut doc = json::check_json(&c);
+            doc.discretisation = Some(json::discretisation_json(&c, &est));
             if let Some(field) = finite::first_non_finite(&doc) {
                 return Err(Fail::Invalid(
                     "case",
@@ -479,7 +481,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 emit(p, &doc)?;
             }
             if !to_stdout && !quiet() {
-                say(&check_text(&c))?;
+                say(&format!("{}{}", check_text(&c), table::discretisation_text(&c, &est)))?;
             }
             Ok(ExitCode::SUCCESS)
         }

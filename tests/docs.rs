@@ -389,6 +389,9 @@ fn every_json_field_is_documented_and_every_documented_field_is_written() {
     let runs: Vec<(&str, Vec<String>, i32)> = vec![
         ("check", vec!["check".into(), p("regurgitation-pl.toml")], 0),
         ("check", vec!["check".into(), "laws.toml".into()], 0),
+        ("check", vec!["check".into(), p("intact-iga.toml")], 0),
+        ("check", vec!["check".into(), "flail.toml".into()], 0),
+        ("simulate", vec!["simulate".into(), p("intact-iga.toml")], 0),
         ("simulate", vec!["simulate".into(), p("intact.toml")], 0),
         ("simulate", vec!["simulate".into(), p("intact.toml"), "--risk".into(), "--samples".into(), "20".into()], 0),
         ("simulate", vec!["simulate".into(), "flail.toml".into()], 1),

@@ -15,5 +15,5 @@ pub mod validate;
 pub use error::{CaseError, Issue, LoadError, warning_lines};
 pub use model::*;
 pub use node_name::{NodeAlias, NodeName};
-pub use schema::{ChordaKind, ChordaState, Objective, TissueLimits};
+pub use schema::{ChordaKind, ChordaState, LeafletModelName, Objective, TissueLimits};
 pub use validate::{load, load_with_warnings, parse, parse_with_warnings, scan_toml};
