@@ -113,6 +113,18 @@ fn step(lin: &Linearisation, plan: &Plan, l: &[Real], bounds: (Real, Real), delt
     let cs = cmin.max(1.0);
     limits.push(((cmin - lin.coaptation_mm) / cs, lin.coaptation_grad.iter().map(|g| -g / cs).collect()));
     limits.push(((lin.prolapse_mm - plan.prolapse_max_mm) / 2.0, lin.prolapse_grad.iter().map(|g| g / 2.0).collect()));
+    // Rows that cannot matter anywhere in the box |d_i| <= Delta are left
+    // out (the program's solution is the same, at a fraction of the
+    // interior-point work): a limit that stays satisfied over the whole box
+    // (g + |grad g|_1 Delta < 0), and an epigraph row whose chorda cannot
+    // reach the largest force some other chorda surely keeps.
+    let reach = |grad: &[Real]| grad.iter().map(|g| g.abs()).sum::<Real>() * delta;
+    limits.retain(|(g, grad)| g + reach(grad) >= 0.0);
+    let floor = (0..nc)
+        .map(|c| scale[c] * (lin.chorda_force[c] - reach(&lin.chorda_grad[c])))
+        .fold(Real::NEG_INFINITY, Real::max);
+    let epigraph: Vec<usize> =
+        (0..nc).filter(|&c| scale[c] * (lin.chorda_force[c] + reach(&lin.chorda_grad[c])) >= floor).collect();
     let ng = limits.len();
     // Variables z = [d (k), t, s (ng)].
     let nv = k + 1 + ng;
@@ -133,7 +145,7 @@ fn step(lin: &Linearisation, plan: &Plan, l: &[Real], bounds: (Real, Real), delt
     // Epigraph rows (only when the objective has a max part): s_c f_c +
     // s_c grad . d - t <= 0.
     if w_t > 0.0 {
-        for c in 0..nc {
+        for &c in &epigraph {
             for i in 0..k {
                 ai.push(row);
                 aj.push(i);
