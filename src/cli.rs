@@ -1069,6 +1069,11 @@ fn run_plan(
             write_file(p, svg::valve_svg(&o.net, f, &title).as_bytes())?;
         }
     }
+    if !quiet()
+        && let Some(w) = table::discretisation_warning(c, &chordplan::mechanics::discretisation::estimate(c))
+    {
+        note(&w);
+    }
     if !to_stdout && !quiet() {
         say(&table::plan_table(c, &res))?;
     }

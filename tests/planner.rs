@@ -582,3 +582,30 @@ fn nominal_lengths_are_not_on_the_window_edge() {
         assert!(checked >= 3, "{name}: {checked} neochordae checked");
     }
 }
+
+/// `plan` says when the leaflets' discretisation is coarser than the
+/// margins it judges plans by: on the paper's 10/8 links of
+/// regurgitation-pl the estimated coaptation error is over 0.5 mm (the
+/// converged valve has about 2.5 mm less), and the warning names it; on
+/// cubic rods of 40/32 elements there is no warning.
+#[test]
+fn plan_warns_when_the_leaflet_discretisation_is_coarse() {
+    use chordplan::mechanics::discretisation::estimate;
+    use chordplan::report::table::discretisation_warning;
+    let o = run(&["plan", problems().join("regurgitation-pl.toml").to_str().unwrap(), "--samples", "0"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("coarse for this valve") && err.contains("coaptation error of +"), "{err}");
+    let q = run(&["plan", problems().join("regurgitation-pl.toml").to_str().unwrap(), "--samples", "0", "--quiet"]);
+    assert!(q.stderr.is_empty(), "{}", String::from_utf8_lossy(&q.stderr));
+    let links = chordplan::case::load(&problems().join("regurgitation-pl.toml")).unwrap();
+    let e = estimate(&links).unwrap();
+    assert!(e.coaptation_error_mm > 0.5, "{}", e.coaptation_error_mm);
+    let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml"))
+        .unwrap()
+        .replacen("[leaflet.AL]", "[leaflet]\nmodel = \"iga\"\nelements = 40\n\n[leaflet.AL]", 1);
+    let mut fine = case_from(&text);
+    if let chordplan::case::LeafletModel::Iga(m) = &mut fine.leaflet_model {
+        m.elements = [40, 32];
+    }
+    assert_eq!(discretisation_warning(&fine, &estimate(&fine)), None);
+}

@@ -466,6 +466,34 @@ pub fn node_table(case: &crate::case::Case) -> String {
     s
 }
 
+/// The warning `plan` prints when the leaflets' own discretisation error
+/// is larger than what a plan's margins are judged against: `check`'s
+/// estimate ([`crate::mechanics::discretisation::estimate`]) of the valve
+/// as it is, when its coaptation error exceeds 0.5 mm or its force error 5 %
+/// of the peak force. `None` when the discretisation is fine enough or the
+/// estimate is not available.
+pub fn discretisation_warning(
+    case: &crate::case::Case,
+    est: &Result<crate::mechanics::discretisation::Estimate, String>,
+) -> Option<String> {
+    let e = est.as_ref().ok()?;
+    if e.coaptation_error_mm.abs() <= 0.5 && e.max_rel_force_error <= 0.05 {
+        return None;
+    }
+    let p = case.plan.clone().unwrap_or_default();
+    Some(format!(
+        "warning: the leaflets' discretisation ({}) is coarse for this valve: against {} the valve as it is has an \
+         estimated coaptation error of {:+.2} mm and chordal force errors up to {:.1} % of the peak force, while the \
+         plans are judged against coaptation >= {} mm; plan with finer leaflets (leaflet.model = \"iga\", docs/iga.md) \
+         before trusting a coaptation margin (`chordplan check` shows the estimate)",
+        e.coarse,
+        e.fine,
+        e.coaptation_error_mm,
+        100.0 * e.max_rel_force_error,
+        p.coaptation_min_mm
+    ))
+}
+
 /// The `check` lines of the leaflet model and of the discretisation error
 /// estimate (issue 13, docs/iga.md).
 pub fn discretisation_text(
