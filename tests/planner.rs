@@ -600,9 +600,11 @@ fn plan_warns_when_the_leaflet_discretisation_is_coarse() {
     let links = chordplan::case::load(&problems().join("regurgitation-pl.toml")).unwrap();
     let e = estimate(&links).unwrap();
     assert!(e.coaptation_error_mm > 0.5, "{}", e.coaptation_error_mm);
-    let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml"))
-        .unwrap()
-        .replacen("[leaflet.AL]", "[leaflet]\nmodel = \"iga\"\nelements = 40\n\n[leaflet.AL]", 1);
+    let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml")).unwrap().replacen(
+        "[leaflet.AL]",
+        "[leaflet]\nmodel = \"iga\"\nelements = 40\n\n[leaflet.AL]",
+        1,
+    );
     let mut fine = case_from(&text);
     if let chordplan::case::LeafletModel::Iga(m) = &mut fine.leaflet_model {
         m.elements = [40, 32];
