@@ -289,3 +289,26 @@ fn check_reports_the_discretisation_estimate() {
     let ratio = est.max_rel_force_error * peak / true_err;
     assert!((0.3..3.0).contains(&ratio), "estimated {} vs true {true_err}", est.max_rel_force_error * peak);
 }
+
+/// `check` stays bounded: the estimate of a case whose refined mesh would
+/// be over the element limit is not attempted (a 400-element refinement
+/// took 47 s) and says why.
+#[test]
+fn check_does_not_refine_past_the_element_limit() {
+    let dir = scratch("iga_check_limit");
+    let text = std::fs::read_to_string(problems().join("intact-iga.toml")).unwrap();
+    let big: String = text
+        .lines()
+        .map(|l| if l.trim_start().starts_with("elements =") { "elements = 150".to_string() } else { l.to_string() })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join("big.toml");
+    std::fs::write(&path, big).unwrap();
+    let o = run(&["check", path.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let d = &v["discretisation"];
+    assert_eq!(d["status"], "not_available", "{d}");
+    assert!(d["reason"].as_str().unwrap().contains("200-element limit"), "{d}");
+    assert!(d.get("max_rel_force_error").is_none());
+}

@@ -194,6 +194,18 @@ pub fn order(case: &Case) -> Real {
 /// The discretisation error estimate of `case` from two solves (module
 /// docs). `Err` says which solve failed (a flail valve, say).
 pub fn estimate(case: &Case) -> Result<Estimate, String> {
+    // The refined solve must stay within what a case may ask for, so that
+    // `check` stays bounded (docs/limits.md): a 400-element rod is not.
+    if let LeafletModel::Iga(m) = case.leaflet_model
+        && 2 * m.elements[0].max(m.elements[1]) > crate::case::IGA_MAX_ELEMENTS
+    {
+        return Err(format!(
+            "the refined mesh ({}) would be over the {}-element limit of a leaflet: the estimate needs at most {} elements",
+            label(&refined(case)),
+            crate::case::IGA_MAX_ELEMENTS,
+            crate::case::IGA_MAX_ELEMENTS / 2
+        ));
+    }
     let fine_case = refined(case);
     let at_case = answer(case).map_err(|e| format!("at the case's discretisation ({}): {e}", label(case)))?;
     let refined_answer =
