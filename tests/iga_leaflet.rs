@@ -312,3 +312,36 @@ fn check_does_not_refine_past_the_element_limit() {
     assert!(d["reason"].as_str().unwrap().contains("200-element limit"), "{d}");
     assert!(d.get("max_rel_force_error").is_none());
 }
+
+/// A continuation that stalls gives up within its work bound: sextic rods
+/// on 200 elements of the reference valve (at the limits) do not converge,
+/// and the solve reports `not_converged` after a few hundred Newton
+/// iterations (it spent 5 700, 24 s, before the bound), exit 1, no forces.
+#[test]
+fn a_stalled_continuation_is_bounded() {
+    let dir = scratch("iga_stall");
+    let text = std::fs::read_to_string(problems().join("intact-iga.toml")).unwrap();
+    let big: String = text
+        .lines()
+        .map(|l| {
+            let t = l.trim_start();
+            if t.starts_with("elements =") {
+                "elements = 200".to_string()
+            } else if t.starts_with("degree =") {
+                "degree = 6".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join("stall.toml");
+    std::fs::write(&path, big).unwrap();
+    let o = run(&["simulate", path.to_str().unwrap(), "--json", "-"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(v["status"], "not_converged", "{v}");
+    let it = v["iterations"].as_u64().unwrap();
+    assert!(it < 1500, "{it} Newton iterations");
+    assert!(v["frames"].as_array().is_none_or(|f| f.is_empty()), "{v}");
+}

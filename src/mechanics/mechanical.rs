@@ -18,6 +18,17 @@ pub const FLAIL_FOLD_RAD: Real = std::f64::consts::FRAC_PI_2;
 /// Smallest continuation step (fraction of the final pressure).
 const MIN_STEP: Real = 1.0 / 4096.0;
 
+/// The work a continuation may spend before it gives up, in dense-LU
+/// flops: Newton iterations times n³/3 for n unknowns, at least
+/// [`MIN_MARCH_ITERATIONS`] iterations. A stalled continuation of an
+/// isogeometric valve at the element limit (800 unknowns, 4 ms an
+/// iteration) spent 5 700 iterations (24 s) halving its step; this bounds
+/// it to about 2 s. The link chain's networks are small enough (and its
+/// factorisation banded) that the bound is far above anything they reach.
+const MARCH_FLOPS: Real = 1e11;
+/// Fewest Newton iterations a continuation may always spend.
+const MIN_MARCH_ITERATIONS: usize = 500;
+
 /// Checks, before solving, that every leaflet is held: some intact chorda
 /// connects a papillary tip, through active segments, to a node of that
 /// leaflet other than its hinge. Returns the free-edge node of a leaflet
@@ -645,6 +656,8 @@ fn march(
     start: Option<MarchState>,
 ) -> Result<(usize, Real), MarchFailure> {
     let mut st = start.unwrap_or_else(|| MarchState { good: x.to_vec(), prev: None, lam: 0.0, step: 1.0, iters: 0 });
+    let n = (2 * free.len()).max(1) as Real;
+    let budget = ((MARCH_FLOPS / (n * n * n / 3.0)) as usize).max(MIN_MARCH_ITERATIONS);
     if let Some(r) = rec.as_deref_mut() {
         r.checkpoint(&st);
     }
@@ -687,7 +700,7 @@ fn march(
             }
         } else {
             st.step *= 0.5;
-            if st.step < MIN_STEP {
+            if st.step < MIN_STEP || st.iters > budget {
                 return Err((rep.status, st.iters, rep.residual_n, st.lam, st.good));
             }
         }
