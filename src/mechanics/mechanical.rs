@@ -18,6 +18,9 @@ pub const FLAIL_FOLD_RAD: Real = std::f64::consts::FRAC_PI_2;
 /// Smallest continuation step (fraction of the final pressure).
 const MIN_STEP: Real = 1.0 / 4096.0;
 
+/// Newton iterations of a warm re-solve before it hands over to pseudo-time.
+const WARM_MAX_ITER: usize = 40;
+
 /// The work a continuation may spend before it gives up, in dense-LU
 /// flops: Newton iterations times n³/3 for n unknowns, at least
 /// [`MIN_MARCH_ITERATIONS`] iterations. A stalled continuation of an
@@ -780,7 +783,12 @@ pub fn resolve_warm(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace)
         return accept(net, x, 0, r0, "warm");
     }
     ws.saved.copy_from_slice(x);
-    let rep = newton::solve(net, x, dp, &s, ws);
+    // A warm start converges in a few iterations (5-12 measured) or not
+    // at all: a leaflet that lost its support (a neochord gone slack) has
+    // no equilibrium near, and 200 iterations were spent there before the
+    // pseudo-time below found it flail.
+    let warm = NewtonSettings { max_iter: WARM_MAX_ITER, ..s };
+    let rep = newton::solve(net, x, dp, &warm, ws);
     if rep.status == NewtonStatus::Converged {
         return accept(net, x, rep.iterations, rep.residual_n, "warm");
     }

@@ -442,8 +442,15 @@ pub fn pseudo_transient(
         }
         ws.dq.copy_from(&ws.r);
         ws.dq.neg_mut();
-        let lu = ws.jac.clone().lu();
-        if !lu.solve_mut(&mut ws.dq) || ws.dq.iter().any(|v| !v.is_finite()) {
+        // The in-place profile LU of Newton (no copy, no allocation): the
+        // damping only touches the diagonal, inside the assembled profile.
+        let solved = ws.factor() && {
+            let mut dq = std::mem::take(&mut ws.dq);
+            ws.solve_factored(dq.as_mut_slice());
+            ws.dq = dq;
+            true
+        };
+        if !solved || ws.dq.iter().any(|v| !v.is_finite()) {
             delta = (4.0 * delta).clamp(scale * 1e-3, dmax);
             res = net.assemble(x, dp, true, ws);
             continue;

@@ -754,8 +754,10 @@ pub struct PlanJson {
     pub neochordae: Vec<NeoJson>,
     /// Cut segments.
     pub cut: Vec<String>,
-    /// Largest chorda force, N.
-    pub peak_force_n: Real,
+    /// Largest chorda force, N; absent when the plan's solve did not
+    /// converge (e.g. flail).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub peak_force_n: Option<Real>,
     /// The chorda carrying it.
     pub peak_chorda: String,
     /// Largest F / F*; absent when undefined.
@@ -765,15 +767,20 @@ pub struct PlanJson {
     /// when no chorda carries load.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub cv: Option<Real>,
-    /// Coaptation length, mm.
-    pub coaptation_mm: Real,
-    /// Prolapse above the hinge line, mm.
-    pub prolapse_mm: Real,
+    /// Coaptation length, mm; absent when the solve did not converge.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coaptation_mm: Option<Real>,
+    /// Prolapse above the hinge line, mm; absent when the solve did not
+    /// converge.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prolapse_mm: Option<Real>,
     /// One neochord: [lo, hi] of its length; several: [-m, +m], the common
     /// margin around the chosen lengths; null when infeasible.
     pub length_window_mm: Option<[Real; 2]>,
-    /// Extension: the objective's value.
-    pub objective_value: Real,
+    /// Extension: the objective's value; absent when the solve did not
+    /// converge.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub objective_value: Option<Real>,
     /// Extension: on the Pareto front (objective = "pareto").
     pub pareto: bool,
     /// Extension: what an infeasible plan violates.
@@ -792,7 +799,8 @@ pub struct PlanJson {
     pub tie_group: Option<usize>,
     /// Extension: the layout's nominal optimum of the objective (the
     /// reported lengths are within `tie_rel` of it).
-    pub optimum_objective_value: Real,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub optimum_objective_value: Option<Real>,
     /// Format 1 extension: the Monte Carlo risk (absent when
     /// `uncertainty.samples = 0`).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -927,6 +935,10 @@ pub fn settings_json(case: &Case) -> SettingsJson {
 /// A plan as JSON.
 pub fn plan_json(case: &Case, r: &crate::planner::Ranked) -> PlanJson {
     let m = &r.metrics;
+    // A plan whose solve did not converge (a flail valve as it is) has no
+    // numbers: they are omitted, as in `compare`.
+    let ok = m.status.is_converged();
+    let num = |v: Real| (ok && v.is_finite()).then_some(v);
     PlanJson {
         rank: r.rank,
         feasible: m.feasible,
@@ -943,21 +955,21 @@ pub fn plan_json(case: &Case, r: &crate::planner::Ranked) -> PlanJson {
             })
             .collect(),
         cut: r.layout.cuts.iter().map(|c| crate::planner::layout::cut_name(case, c)).collect(),
-        peak_force_n: m.peak_force_n,
-        peak_chorda: m.peak_chorda.clone(),
-        max_utilisation: defined(m.max_utilisation),
-        cv: loaded_cv(m.peak_force_n, m.cv),
-        coaptation_mm: m.coaptation_mm,
-        prolapse_mm: m.prolapse_mm,
+        peak_force_n: num(m.peak_force_n),
+        peak_chorda: if ok { m.peak_chorda.clone() } else { String::new() },
+        max_utilisation: num(m.max_utilisation).and_then(defined),
+        cv: num(m.cv).and_then(|_| loaded_cv(m.peak_force_n, m.cv)),
+        coaptation_mm: num(m.coaptation_mm),
+        prolapse_mm: num(m.prolapse_mm),
         length_window_mm: r.window.map(|(a, b)| [a, b]),
-        objective_value: r.objective,
+        objective_value: num(r.objective),
         pareto: r.pareto,
         violations: m.violations.clone(),
         status: m.status.as_str().to_string(),
         length_windows_mm: r.windows.iter().map(|(a, b)| [*a, *b]).collect(),
         qualifies: r.qualifies,
         tie_group: r.tie_group,
-        optimum_objective_value: r.optimum_objective,
+        optimum_objective_value: num(r.optimum_objective),
         risk: r.risk.clone(),
         load_cases: load_cases_json(m),
     }
