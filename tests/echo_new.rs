@@ -101,6 +101,19 @@ fn default_case_pathologies_and_plan() {
     let best = &v["plans"][0];
     assert_eq!(best["feasible"], true, "{best}");
     assert!(best["neochordae"].as_array().is_some_and(|n| !n.is_empty()), "{best}");
+    // The walkthrough of docs/new-case.md: its valve is flail before repair,
+    // and the plan of the valve as it is is listed with its status and no
+    // numbers (it once made the whole JSON non-finite: exit 1, no plan).
+    let (_, p17) =
+        new(&dir, "p17", &["--annulus-mm", "27", "--al-mm", "24", "--pl-mm", "15", "--ruptured", "PL:marginal"]);
+    let r = run(&["plan", p17.to_str().unwrap(), "--json", "-", "--samples", "0", "--top", "20"]);
+    assert_eq!(r.status.code(), Some(0), "{}", String::from_utf8_lossy(&r.stderr));
+    let v: Value = serde_json::from_slice(&r.stdout).unwrap();
+    let plans = v["plans"].as_array().unwrap();
+    let as_is = plans.iter().find(|p| p["neochordae"].as_array().is_some_and(|n| n.is_empty())).unwrap();
+    assert_eq!(as_is["status"], "flail", "{as_is}");
+    assert!(as_is.get("peak_force_n").is_none() && as_is["feasible"] == false, "{as_is}");
+    assert!(plans[0]["peak_force_n"].as_f64().is_some_and(f64::is_finite));
 }
 
 /// Edge names in the written [plan] resolve to the zone nodes, and check
