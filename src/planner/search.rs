@@ -245,7 +245,7 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     }
     pb.finish_and_clear();
     if plan.objective == Objective::Pareto {
-        mark_pareto(&mut all);
+        mark_pareto(&mut all, |c| &c.metrics, |c| &mut c.pareto);
     }
     let best_objective = all.iter().filter(|c| c.metrics.feasible).map(|c| c.objective).reduce(Real::min);
     // Candidates: feasible by nominal objective, then infeasible by
@@ -297,7 +297,7 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         }
     }
     if plan.objective == Objective::Pareto {
-        mark_pareto_finished(&mut done);
+        mark_pareto(&mut done, |r| &r.metrics, |r| &mut r.pareto);
     }
     rank::rank(&mut done, plan.tie_rel);
     done.truncate(top);
@@ -519,24 +519,13 @@ fn pareto_front(pts: &[(bool, Real, Real)]) -> Vec<bool> {
         .collect()
 }
 
-/// Marks the feasible candidates (at their nominal optima) not dominated
-/// in (peak force, cv).
-fn mark_pareto(r: &mut [Candidate]) {
-    let pts: Vec<(bool, Real, Real)> =
-        r.iter().map(|p| (p.metrics.feasible, p.metrics.peak_force_n, p.metrics.cv)).collect();
+/// Marks the feasible items not dominated in (peak force, cv): candidates
+/// at their nominal optima, or finished plans at the numbers they are
+/// reported with (their robust lengths).
+fn mark_pareto<T>(r: &mut [T], metrics: impl Fn(&T) -> &Metrics, pareto: impl Fn(&mut T) -> &mut bool) {
+    let pts: Vec<(bool, Real, Real)> = r.iter().map(metrics).map(|m| (m.feasible, m.peak_force_n, m.cv)).collect();
     for (p, f) in r.iter_mut().zip(pareto_front(&pts)) {
-        p.pareto = f;
-    }
-}
-
-/// Marks the finished plans not dominated at the numbers they are
-/// reported with (their robust lengths, not the nominal optima the
-/// candidates were screened at).
-fn mark_pareto_finished(r: &mut [Ranked]) {
-    let pts: Vec<(bool, Real, Real)> =
-        r.iter().map(|p| (p.metrics.feasible, p.metrics.peak_force_n, p.metrics.cv)).collect();
-    for (p, f) in r.iter_mut().zip(pareto_front(&pts)) {
-        p.pareto = f;
+        *pareto(p) = f;
     }
 }
 

@@ -266,16 +266,7 @@ pub fn plan_row(case: &Case, r: &Ranked) -> String {
     let (ps, risk) = match &r.risk {
         Some(k) => (
             format!("{} [{}, {}]", num(k.p_success, 3), num(k.p_success_ci95[0], 3), num(k.p_success_ci95[1], 3)),
-            k.most_at_risk
-                .as_ref()
-                .map(|a| {
-                    if a.p_rupture > 0.0 {
-                        format!("{} (P {})", esc(&a.chorda), num(a.p_rupture, 3))
-                    } else {
-                        format!("{} (u95 {})", esc(&a.chorda), num(a.utilisation_p95, 2))
-                    }
-                })
-                .unwrap_or_default(),
+            k.most_at_risk.as_ref().map(|a| esc(&super::table::at_risk_cell(a))).unwrap_or_default(),
         ),
         None => ("&ndash;".to_string(), "&ndash;".to_string()),
     };
