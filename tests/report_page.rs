@@ -91,6 +91,10 @@ fn report_page_in_a_headless_browser() {
         assert!(dom.contains(section), "no {section}");
     }
     assert!(!dom.contains("no picture"), "a picture is missing");
+    // The paper's 10/8 links overstate coaptation on this valve: the page
+    // says so before the plans.
+    let caveat = dom.find("class=\"caveat\"").expect("no caveat on a 10/8-link valve");
+    assert!(caveat < dom.find("id=\"plan-table\"").unwrap() && dom[caveat..].contains("coaptation error"));
 
     // A screenshot, kept under the target dir for a look.
     let shot = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("report-page.png");

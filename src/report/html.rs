@@ -46,6 +46,9 @@ pub struct ReportData {
     pub margin: Result<String, String>,
     /// The best plan's chorda forces over one cycle (SVG), or why not.
     pub cycle: Result<String, String>,
+    /// The warning that the leaflets' discretisation is coarser than the
+    /// plans' margins ([`super::table::discretisation_warning`]), if any.
+    pub caveat: Option<String>,
 }
 
 /// The static solve of `case` with `ranked`'s layout (None: no repair).
@@ -162,7 +165,8 @@ pub fn gather(case: &Case, result: PlanResult) -> ReportData {
             }
         },
     };
-    ReportData { case: case.clone(), result, pictures, margin, cycle }
+    let caveat = super::table::discretisation_warning(case, &crate::mechanics::discretisation::estimate(case));
+    ReportData { case: case.clone(), result, pictures, margin, cycle, caveat }
 }
 
 /// Text made safe for HTML.
@@ -177,7 +181,7 @@ fn num(v: Real, d: usize) -> String {
 const CSS: &str = "body{font-family:Helvetica,Arial,sans-serif;margin:24px auto;max-width:1180px;color:#222;line-height:1.4}\
 h1{font-size:26px;margin-bottom:4px}h2{font-size:20px;margin-top:32px;border-bottom:1px solid #ccc;padding-bottom:4px}\
 table{border-collapse:collapse;font-size:13px;margin:8px 0}th,td{border:1px solid #ccc;padding:3px 8px;text-align:right}\
-th{background:#f0f0f0}td.l,th.l{text-align:left}tr.infeasible td{color:#999}.muted{color:#666;font-size:13px}\
+th{background:#f0f0f0}td.l,th.l{text-align:left}tr.infeasible td{color:#999}.muted{color:#666;font-size:13px}.caveat{background:#fff4e0;border-left:4px solid #e08a00;padding:6px 10px}\
 figure{display:inline-block;margin:8px 12px 8px 0;vertical-align:top;max-width:570px}figcaption{font-size:13px;color:#444}\
 figure svg{max-width:100%;height:auto;border:1px solid #ddd}.note{background:#fff8e1;border:1px solid #f0d58c;padding:6px 10px}";
 
@@ -396,6 +400,12 @@ pub fn render(d: &ReportData) -> String {
         "<p><strong>{verdict}</strong> <span class=\"muted\">From {}.</span></p>",
         esc(&d.case.source.display().to_string())
     );
+    if let Some(w) = &d.caveat {
+        let w = w.trim_start_matches("warning: ");
+        let mut c = w.chars();
+        let w: String = c.next().map(|f| f.to_uppercase().chain(c).collect()).unwrap_or_default();
+        let _ = writeln!(s, "<p class=\"caveat\"><strong>Caveat.</strong> {}</p>", esc(&w));
+    }
     s.push_str(&section_summary(&d.case));
     s.push_str(&section_plans(&d.case, &d.result));
     s.push_str(&section_pictures(&d.pictures));
