@@ -214,6 +214,8 @@ enum Command {
         /// Worker threads, 1 to 256 (default: one per core).
         #[arg(long, value_name = "N", value_parser = threads_parser())]
         threads: Option<usize>,
+        #[command(flatten)]
+        mc: McArgs,
     },
     /// Build a case file from the measurements of an echo report (defaults,
     /// with their sources, for what is not given).
@@ -575,8 +577,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             run_circulation(c.as_ref(), out.as_deref(), csv.as_deref(), svg.as_deref(), to_stdout)
         }
         Command::New(args) => run_new(&args),
-        Command::Report { case, out, threads } => {
-            let c = load(&case)?;
+        Command::Report { case, out, threads, mc } => {
+            let mut c = load(&case)?;
+            mc.apply(&mut c)?;
             run_report(&c, out, threads, &case)
         }
         Command::Completions { shell } => {

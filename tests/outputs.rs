@@ -312,3 +312,18 @@ fn plan_writes_its_json_when_the_base_valve_does_not_solve() {
     assert!(v["detail"].as_str().unwrap().contains("does not solve"));
     assert!(v["plans"].as_array().unwrap().is_empty());
 }
+
+/// `report` takes the Monte Carlo options of `plan`: the page states the
+/// sample count and seed it was made with.
+#[test]
+fn report_takes_the_monte_carlo_options() {
+    let dir = scratch("report_mc");
+    let page = dir.join("s.html");
+    let case = problems().join("seagull-plan.toml");
+    let o = run(&["report", case.to_str().unwrap(), "--samples", "50", "--seed", "9", "-o", page.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("50 samples (seed 9)"), "the page does not name its Monte Carlo");
+    let bad = run(&["report", case.to_str().unwrap(), "--samples", "100001", "-o", page.to_str().unwrap()]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+}
