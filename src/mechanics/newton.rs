@@ -93,18 +93,8 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
     let mut it = 0;
     let mut nonmono = 0;
     loop {
-        if !res.is_finite() {
-            return NewtonReport {
-                status: NewtonStatus::NonFinite(first_bad(net, x)),
-                iterations: it,
-                residual_n: res,
-            };
-        }
-        if res < s.tol_n {
-            return NewtonReport { status: NewtonStatus::Converged, iterations: it, residual_n: res };
-        }
-        if it >= s.max_iter {
-            return NewtonReport { status: NewtonStatus::MaxIterations, iterations: it, residual_n: res };
+        if let Some(done) = verdict(net, x, res, it, s.tol_n, s.max_iter) {
+            return done;
         }
         it += 1;
         let phi0 = ws.r.norm_squared();
@@ -352,6 +342,22 @@ pub fn segments_intersect(p0: Vec2, p1: Vec2, a: Vec2, b: Vec2) -> bool {
     d1 * d2 < 0.0 && d3 * d4 < 0.0
 }
 
+/// The end of an iteration at residual `res` (N) after `it` iterations,
+/// if it ends there: a non-finite residual, convergence below `tol_n`, or
+/// the iteration limit (Newton's and pseudo-time's common checks).
+fn verdict(net: &Network, x: &[Vec2], res: Real, it: usize, tol_n: Real, max_iter: usize) -> Option<NewtonReport> {
+    let status = if !res.is_finite() {
+        NewtonStatus::NonFinite(first_bad(net, x))
+    } else if res < tol_n {
+        NewtonStatus::Converged
+    } else if it >= max_iter {
+        NewtonStatus::MaxIterations
+    } else {
+        return None;
+    };
+    Some(NewtonReport { status, iterations: it, residual_n: res })
+}
+
 fn first_bad(net: &Network, x: &[Vec2]) -> u32 {
     for (g, p) in x.iter().enumerate() {
         if net.dof[g] != FIXED && !(p.x.is_finite() && p.y.is_finite()) {
@@ -420,18 +426,8 @@ pub fn pseudo_transient(
     let mut delta = scale;
     let mut it = 0;
     loop {
-        if !res.is_finite() {
-            return NewtonReport {
-                status: NewtonStatus::NonFinite(first_bad(net, x)),
-                iterations: it,
-                residual_n: res,
-            };
-        }
-        if res < s.tol_n {
-            return NewtonReport { status: NewtonStatus::Converged, iterations: it, residual_n: res };
-        }
-        if it >= s.max_iter {
-            return NewtonReport { status: NewtonStatus::MaxIterations, iterations: it, residual_n: res };
+        if let Some(done) = verdict(net, x, res, it, s.tol_n, s.max_iter) {
+            return done;
         }
         it += 1;
         // The damping, plus the tiny regularisation of `solve` for rows
