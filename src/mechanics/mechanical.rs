@@ -140,6 +140,18 @@ fn settings() -> NewtonSettings {
     NewtonSettings { max_iter: 200, max_step_mm: 0.5, ..NewtonSettings::default() }
 }
 
+/// [`settings`] for the first attempt of a solve from rest: capped steps
+/// taken in full grow the cap to 4 mm and reuse their factors (measured on
+/// `compare` of the reference valve with a neochord, solved from rest:
+/// 23.3 iterations per solve at the fixed 0.5 mm cap, 19.8 and a third
+/// less time with both). Where that does not converge (a leaflet that
+/// swings far, e.g. a flail one, may end up through the other), the solve
+/// is repeated with [`settings`], so that no valve solves worse than with
+/// the 0.5 mm walk.
+fn fast_settings() -> NewtonSettings {
+    NewtonSettings { max_grown_step_mm: 4.0, chord_below_cap: 0.5, ..settings() }
+}
+
 fn failure(
     net: &Network,
     x: &[Vec2],
@@ -308,7 +320,11 @@ pub fn solve_from_rest(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspa
 }
 
 /// The path from rest, recorded ([`Recorder`]) or resumed from a state of a
-/// recorded one.
+/// recorded one: with [`fast_settings`], and if that neither converges nor
+/// finds the valve flail, again from rest with [`settings`] (recording
+/// that path instead; a
+/// resumed fast path that fails fails as the fast path from rest does, and
+/// both then take the same conservative path).
 fn from_rest(
     net: &Network,
     x: &mut [Vec2],
@@ -316,6 +332,46 @@ fn from_rest(
     ws: &mut Workspace,
     rec: Option<&mut Recorder>,
     start: Option<MarchState>,
+) -> SolveReport {
+    from_rest_tracked(net, x, dp, ws, rec, start).0
+}
+
+/// [`from_rest`], and whether its answer is the fast path's (a recorded
+/// path can only be resumed if it is, [`BasePath::fast`]).
+fn from_rest_tracked(
+    net: &Network,
+    x: &mut [Vec2],
+    dp: Real,
+    ws: &mut Workspace,
+    mut rec: Option<&mut Recorder>,
+    start: Option<MarchState>,
+) -> (SolveReport, bool) {
+    let x0 = x.to_vec();
+    let fast = from_rest_with(net, x, dp, ws, rec.as_deref_mut(), start, &fast_settings());
+    // A flail verdict is an answer too (the leaflet has no support at
+    // this pressure; the conservative path walks into the same state).
+    if fast.status.is_converged() || matches!(fast.status, Status::Flail { .. }) {
+        return (fast, true);
+    }
+    x.copy_from_slice(&x0);
+    if let Some(r) = rec.as_deref_mut() {
+        *r = Recorder::new(r.n);
+    }
+    let mut slow = from_rest_with(net, x, dp, ws, rec, None, &settings());
+    slow.iterations += fast.iterations;
+    (slow, false)
+}
+
+/// [`from_rest`] with the Newton settings `s`.
+#[allow(clippy::too_many_arguments)]
+fn from_rest_with(
+    net: &Network,
+    x: &mut [Vec2],
+    dp: Real,
+    ws: &mut Workspace,
+    rec: Option<&mut Recorder>,
+    start: Option<MarchState>,
+    s: &NewtonSettings,
 ) -> SolveReport {
     debug_assert_eq!(net.mode, Mode::Mechanical);
     if let Some(node) = unheld_leaflet(net) {
@@ -326,7 +382,7 @@ fn from_rest(
             method: "topology",
         };
     }
-    let s = settings();
+    let s = *s;
     if let Some(gap) = net.contact_gap() {
         let clearance = contact_clearance(net, x);
         if clearance < gap * (1.0 - 1e-9) {
@@ -487,6 +543,10 @@ pub struct BasePath {
     /// The pressure, N/mm².
     dp: Real,
     checkpoints: Vec<Checkpoint>,
+    /// Whether the path is the first attempt's ([`fast_settings`]): a
+    /// layout resumes it on that attempt, so a path recorded by the
+    /// conservative retry cannot be resumed.
+    fast: bool,
     /// The base valve's solve (its status: a flail base has no path beyond
     /// the start, and every layout then solves from rest).
     pub report: SolveReport,
@@ -503,7 +563,7 @@ impl BasePath {
         let n = net.names.len();
         let mut rec = Recorder::new(n);
         let mut x = net.ref_pos.clone();
-        let report = from_rest(net, &mut x, dp, ws, Some(&mut rec), None);
+        let (report, fast) = from_rest_tracked(net, &mut x, dp, ws, Some(&mut rec), None);
         if rec.checkpoints.is_empty() {
             // Flail by topology: no path, only the start.
             rec.checkpoints.push(Checkpoint {
@@ -523,6 +583,7 @@ impl BasePath {
             start: net.ref_pos.clone(),
             dp,
             checkpoints: rec.checkpoints,
+            fast,
             report,
             x,
         }
@@ -534,6 +595,7 @@ impl BasePath {
     /// when `net` is not such a change of the base (or `dp` differs).
     pub fn resume_index(&self, net: &Network, dp: Real) -> Option<usize> {
         if dp != self.dp
+            || !self.fast
             || net.free_nodes != self.free_nodes
             || net.ref_pos != self.start
             || net.visco.is_some()

@@ -271,6 +271,10 @@ pub struct Workspace {
     top: Vec<usize>,
     /// Scratch of the isogeometric assembly (`None` for the link chain).
     iga: Option<IgaScratch>,
+    /// The bounding box of each link of a leaflet chain grown by the
+    /// contact reach (min x, min y, max x, max y), for the contact's broad
+    /// phase.
+    boxes: Vec<[Real; 4]>,
 }
 
 impl Workspace {
@@ -288,6 +292,7 @@ impl Workspace {
             prof: super::lu::Profile::dense(n),
             top: vec![0; n],
             iga: net.iga.as_deref().map(IgaScratch::new),
+            boxes: Vec::new(),
         }
     }
 
@@ -791,21 +796,34 @@ impl Network {
             for side in 0..2 {
                 let nodes = &c.chains[side];
                 let other = &c.chains[1 - side];
+                // Broad phase: a node farther than the gap from a link's
+                // bounding box cannot touch it; the boxes of the other
+                // chain's links, and the box of them all, once per side.
+                ws.boxes.clear();
+                let mut all = [Real::INFINITY, Real::INFINITY, Real::NEG_INFINITY, Real::NEG_INFINITY];
+                for w in other.windows(2) {
+                    let (xa, xb) = (x[w[0] as usize], x[w[1] as usize]);
+                    let bx = [
+                        xa.x.min(xb.x) - reach,
+                        xa.y.min(xb.y) - reach,
+                        xa.x.max(xb.x) + reach,
+                        xa.y.max(xb.y) + reach,
+                    ];
+                    all = [all[0].min(bx[0]), all[1].min(bx[1]), all[2].max(bx[2]), all[3].max(bx[3])];
+                    ws.boxes.push(bx);
+                }
                 for &p in &nodes[1..] {
                     let p = p as usize;
                     let xp = x[p];
-                    for w in other.windows(2) {
-                        let (a, b) = (w[0] as usize, w[1] as usize);
-                        let (xa, xb) = (x[a], x[b]);
-                        // Broad phase: a node farther than the gap from the
-                        // link's bounding box cannot touch it.
-                        if xp.x < xa.x.min(xb.x) - reach
-                            || xp.x > xa.x.max(xb.x) + reach
-                            || xp.y < xa.y.min(xb.y) - reach
-                            || xp.y > xa.y.max(xb.y) + reach
-                        {
+                    if xp.x < all[0] || xp.y < all[1] || xp.x > all[2] || xp.y > all[3] {
+                        continue;
+                    }
+                    for (w, bx) in other.windows(2).zip(&ws.boxes) {
+                        if xp.x < bx[0] || xp.y < bx[1] || xp.x > bx[2] || xp.y > bx[3] {
                             continue;
                         }
+                        let (a, b) = (w[0] as usize, w[1] as usize);
+                        let (xa, xb) = (x[a], x[b]);
                         if let Some((f, k)) = kernels::contact(xp, xa, xb, c.gap, c.kc, asm.jac.is_some()) {
                             let ids = [p, a, b];
                             for n in 0..3 {
@@ -934,7 +952,7 @@ impl Asm<'_> {
 
     /// Adds the force `f` on node `n` (a derived node: R_i f on each of
     /// its control points).
-    #[inline]
+    #[inline(always)]
     pub(super) fn force(&mut self, n: usize, f: Vec2) {
         if let Some(iga) = self.iga
             && let Some(d) = iga.derived_node(n)
@@ -960,7 +978,7 @@ impl Asm<'_> {
         self.block_dof(dn, dm, k);
     }
 
-    #[inline]
+    #[inline(always)]
     fn force_node(&mut self, n: usize, f: Vec2) {
         let d = self.dof[n];
         if d != FIXED {
@@ -1035,7 +1053,7 @@ impl Asm<'_> {
 }
 
 /// An axial member a-b with tension `f` and tangent `k` = dF/dl.
-#[inline]
+#[inline(always)]
 fn axial(asm: &mut Asm, a: usize, b: usize, d: Vec2, l: Real, f: Real, k: Real) {
     let u = d / l;
     let fu = u * f;

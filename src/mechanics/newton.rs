@@ -23,11 +23,33 @@ pub struct NewtonSettings {
     /// Full steps taken in a row when the line search fails (watchdog for
     /// kinks of the tension-only and contact laws). Default 3.
     pub max_nonmonotone: usize,
+    /// The step cap may double after every capped step taken in full
+    /// (the Armijo test passed at the first trial), up to this, mm; it
+    /// returns to `max_step_mm` after a step the line search shortened.
+    /// A leaflet that travels far from its start (the solve from rest at
+    /// full pressure) then arrives in a few steps instead of walking
+    /// `max_step_mm` at a time. Default 0: no growth (a value below
+    /// `max_step_mm` counts as `max_step_mm`).
+    pub max_grown_step_mm: Real,
+    /// A step capped to less than this fraction of its Newton step only
+    /// walks towards the solution: when it is taken in full, the next
+    /// iteration solves with the same factors (a chord step, at most
+    /// three in a row), without assembling or factorising its Jacobian.
+    /// Default 0: always a fresh matrix.
+    pub chord_below_cap: Real,
 }
 
 impl Default for NewtonSettings {
     fn default() -> Self {
-        Self { tol_n: 1e-10, max_iter: 60, max_step_mm: 2.0, min_alpha: 1.0 / 1024.0, max_nonmonotone: 3 }
+        Self {
+            tol_n: 1e-10,
+            max_iter: 60,
+            max_step_mm: 2.0,
+            min_alpha: 1.0 / 1024.0,
+            max_nonmonotone: 3,
+            max_grown_step_mm: 0.0,
+            chord_below_cap: 0.0,
+        }
     }
 }
 
@@ -64,7 +86,10 @@ pub struct NewtonReport {
 /// trial point of the line search (the full step) is assembled with its
 /// Jacobian, which is the next iteration's matrix when the full step is
 /// accepted (the usual case). The matrix is factorised in place
-/// ([`super::lu`]); nothing is allocated.
+/// ([`super::lu`]); nothing is allocated. Two exceptions save work: a step
+/// predicted to converge is assembled without its matrix, and with
+/// [`NewtonSettings::chord_below_cap`] a small capped step reuses the
+/// factors of the last.
 pub fn solve(net: &Network, x: &mut [Vec2], dp: Real, s: &NewtonSettings, ws: &mut Workspace) -> NewtonReport {
     solve_observed(net, x, dp, s, ws, &mut |_| {})
 }
@@ -92,27 +117,49 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
     }
     let mut it = 0;
     let mut nonmono = 0;
+    // The residual before the last iteration (for the convergence
+    // prediction below).
+    let mut res_prev = Real::INFINITY;
+    // The step cap of this iteration, mm (see max_grown_step_mm).
+    let mut max_step = s.max_step_mm;
+    // Whether this iteration reuses the factors of the last one (see
+    // chord_below_cap), and how many did so in a row.
+    let mut reuse = false;
+    let mut chords = 0;
     loop {
         if let Some(done) = verdict(net, x, res, it, s.tol_n, s.max_iter) {
             return done;
         }
         it += 1;
+        // Quadratic convergence, r_next ~ r^2 (r / r_prev^2): when that
+        // predicts this step converges, its full step is assembled without
+        // the Jacobian (nobody uses the matrix at the solution; the
+        // sensitivities assemble their own), and only if it does not
+        // converge after all is the matrix assembled there (one residual
+        // evaluation lost).
+        let last = it >= 2 && res * (res / res_prev).powi(2) < 0.01 * s.tol_n;
+        res_prev = res;
         let phi0 = ws.r.norm_squared();
-        // Regularise: rows without stiffness (a node whose segments are all
-        // slack) get a tiny diagonal, so that their step is zero when their
-        // force is zero.
-        let mut scale: Real = 0.0;
-        for i in 0..n {
-            scale = scale.max(ws.jac[(i, i)].abs());
-        }
-        let eps = 1e-12 * scale.max(1e-12);
-        for i in 0..n {
-            ws.jac[(i, i)] -= eps;
-        }
         ws.dq.copy_from(&ws.r);
         ws.dq.neg_mut();
-        if !ws.factor() {
-            return NewtonReport { status: NewtonStatus::Singular, iterations: it, residual_n: res };
+        if reuse {
+            chords += 1;
+        } else {
+            chords = 0;
+            // Regularise: rows without stiffness (a node whose segments are
+            // all slack) get a tiny diagonal, so that their step is zero
+            // when their force is zero.
+            let mut scale: Real = 0.0;
+            for i in 0..n {
+                scale = scale.max(ws.jac[(i, i)].abs());
+            }
+            let eps = 1e-12 * scale.max(1e-12);
+            for i in 0..n {
+                ws.jac[(i, i)] -= eps;
+            }
+            if !ws.factor() {
+                return NewtonReport { status: NewtonStatus::Singular, iterations: it, residual_n: res };
+            }
         }
         let mut dq = std::mem::take(&mut ws.dq);
         ws.solve_factored(dq.as_mut_slice());
@@ -125,7 +172,12 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
         for k in 0..n / 2 {
             big = big.max((ws.dq[2 * k].powi(2) + ws.dq[2 * k + 1].powi(2)).sqrt());
         }
-        let cap = if big > s.max_step_mm { s.max_step_mm / big } else { 1.0 };
+        let cap = if big > max_step { max_step / big } else { 1.0 };
+        // A step cut to a small fraction of the Newton step only walks
+        // towards the solution: the next one can use these factors again
+        // (a chord step; the matrix hardly changes over one capped step),
+        // which saves its Jacobian and its factorisation.
+        let chord_next = cap < s.chord_below_cap && chords < 3 && !last;
         // The slack band for the first iterations only (see Workspace): the
         // matrix assembled at the full step is the next iteration's.
         let band_next = it < BAND_ITERATIONS;
@@ -144,16 +196,22 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             net.sync(&mut ws.trial);
             let trial = std::mem::take(&mut ws.trial);
             let full = alpha == 1.0;
+            let with_jac = full && !last && !chord_next;
             ws.slack_band = band_next;
             observe(&trial);
-            let r_trial = net.assemble(&trial, dp, full, ws);
+            let r_trial = net.assemble(&trial, dp, with_jac, ws);
             ws.slack_band = false;
             ws.trial = trial;
             let phi = ws.r.norm_squared();
             if r_trial.is_finite() && phi <= phi0 * (1.0 - 2e-4 * alpha * cap) && !crosses(net, x, &ws.trial) {
                 accepted = true;
-                jac_ready = full;
+                jac_ready = with_jac;
                 res = r_trial;
+                max_step = if full && cap < 1.0 {
+                    (2.0 * max_step).min(s.max_grown_step_mm.max(s.max_step_mm))
+                } else {
+                    s.max_step_mm
+                };
                 break;
             }
             // A capped step along a zero-stiffness mode, e.g. a leaflet
@@ -162,8 +220,9 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             // accept such flat steps so that the leaflet can travel there.
             if full && cap < 1.0 && r_trial.is_finite() && phi <= phi0 * (1.0 + 1e-9) && !crosses(net, x, &ws.trial) {
                 accepted = true;
-                jac_ready = true;
+                jac_ready = with_jac;
                 res = r_trial;
+                max_step = s.max_step_mm;
                 break;
             }
             alpha *= 0.5;
@@ -172,6 +231,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             }
         }
         if !accepted {
+            max_step = s.max_step_mm;
             // Watchdog: the residual is only piecewise smooth (a chorda
             // going slack, a contact opening), and a Newton step that
             // crosses a kink may raise |r| before the next step, with the
@@ -198,7 +258,9 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             x[g as usize] = ws.trial[g as usize];
         }
         net.sync(x);
-        if !jac_ready {
+        reuse = accepted && alpha == 1.0 && chord_next;
+        let converged = res < s.tol_n;
+        if !jac_ready && !reuse && !converged {
             ws.slack_band = band_next;
             res = net.assemble(x, dp, true, ws);
             ws.slack_band = false;
