@@ -379,3 +379,51 @@ fn flail_base_gives_a_warm_start_with_the_leaflet_held() {
     let d = x.iter().zip(&y).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
     assert!(d < 1e-6, "warm and cold equilibria differ by {d} mm");
 }
+
+/// The reported equilibrium of a layout does not flip branch between
+/// neochord lengths 0.01 mm apart (with contact and follower pressure a
+/// valve can have two; the solve from rest must pick one by a path that
+/// depends smoothly on the length): on regurgitation-pl, two sweeps of 101
+/// lengths where a Newton that grew its step cap once landed single
+/// lengths on the other branch (coaptation 0.4-0.7 mm between neighbours
+/// at 3.59 mm). No point may differ from two neighbours that agree.
+#[test]
+fn neochord_length_sweeps_stay_on_one_branch() {
+    use chordplan::case::Side;
+    use chordplan::planner::compare::{NamedLayout, compare};
+    use chordplan::planner::{Layout, NeoSpec};
+    let case = case::load(&problems().join("regurgitation-pl.toml")).unwrap();
+    let pm = |name: &str| case.papillary_index(name).unwrap();
+    let mut layouts = Vec::new();
+    for (anchor, k, from) in [("PMP", 6, 21.4), ("PMA", 8, 20.0)] {
+        for i in 0..=100 {
+            let l = from + 0.01 * i as f64;
+            layouts.push(NamedLayout {
+                name: format!("{anchor}>PL:{k}@{l:.2}"),
+                layout: Layout {
+                    neos: vec![NeoSpec { anchor: pm(anchor), attach: (Side::PL, k), length_mm: l }],
+                    cuts: Vec::new(),
+                },
+            });
+        }
+    }
+    let (out, _) = compare(&case, &layouts, false, false).unwrap();
+    assert!(out.iter().all(|c| c.metrics.status.is_converged()));
+    for sweep in out.chunks(101) {
+        for w in sweep.windows(3) {
+            let c = |i: usize| w[i].metrics.coaptation_mm;
+            let f = |i: usize| w[i].metrics.peak_force_n;
+            let neighbours_agree = (c(0) - c(2)).abs() < 0.02 && (f(0) - f(2)).abs() < 2e-3;
+            let odd = (c(1) - c(0)).abs() > 0.1 || (f(1) - f(0)).abs() > 0.02;
+            assert!(
+                !(neighbours_agree && odd),
+                "{} is on another branch: coaptation {:.3} mm, peak {:.4} N between {:.3} and {:.3} mm",
+                w[1].name,
+                c(1),
+                f(1),
+                c(0),
+                c(2)
+            );
+        }
+    }
+}

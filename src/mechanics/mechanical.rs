@@ -140,16 +140,19 @@ fn settings() -> NewtonSettings {
     NewtonSettings { max_iter: 200, max_step_mm: 0.5, ..NewtonSettings::default() }
 }
 
-/// [`settings`] for the first attempt of a solve from rest: capped steps
-/// taken in full grow the cap to 4 mm and reuse their factors (measured on
-/// `compare` of the reference valve with a neochord, solved from rest:
-/// 23.3 iterations per solve at the fixed 0.5 mm cap, 19.8 and a third
-/// less time with both). Where that does not converge (a leaflet that
-/// swings far, e.g. a flail one, may end up through the other), the solve
-/// is repeated with [`settings`], so that no valve solves worse than with
-/// the 0.5 mm walk.
+/// [`settings`] for the first attempt of a solve from rest: a step capped
+/// to less than half its Newton step reuses the last factors (a chord
+/// step, [`NewtonSettings::chord_below_cap`]). Measured on `compare` of
+/// 8 000 layouts 0.01 mm apart (regurgitation-pl and intact, canonical
+/// solves): 1.4x faster, every number the same as without. Where that
+/// attempt neither converges nor finds the valve flail (on the flail valve
+/// of the echo walkthrough a chord step swung the leaflet through the
+/// other), the solve is repeated with [`settings`], so that no valve
+/// solves worse than before. Growing the cap after full capped steps was
+/// tried too, and made isolated lengths land on another branch (2 of
+/// 4 000 on regurgitation-pl): the cap stays 0.5 mm.
 fn fast_settings() -> NewtonSettings {
-    NewtonSettings { max_grown_step_mm: 4.0, chord_below_cap: 0.5, ..settings() }
+    NewtonSettings { chord_below_cap: 0.5, ..settings() }
 }
 
 fn failure(

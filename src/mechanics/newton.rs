@@ -23,14 +23,6 @@ pub struct NewtonSettings {
     /// Full steps taken in a row when the line search fails (watchdog for
     /// kinks of the tension-only and contact laws). Default 3.
     pub max_nonmonotone: usize,
-    /// The step cap may double after every capped step taken in full
-    /// (the Armijo test passed at the first trial), up to this, mm; it
-    /// returns to `max_step_mm` after a step the line search shortened.
-    /// A leaflet that travels far from its start (the solve from rest at
-    /// full pressure) then arrives in a few steps instead of walking
-    /// `max_step_mm` at a time. Default 0: no growth (a value below
-    /// `max_step_mm` counts as `max_step_mm`).
-    pub max_grown_step_mm: Real,
     /// A step capped to less than this fraction of its Newton step only
     /// walks towards the solution: when it is taken in full, the next
     /// iteration solves with the same factors (a chord step, at most
@@ -47,7 +39,6 @@ impl Default for NewtonSettings {
             max_step_mm: 2.0,
             min_alpha: 1.0 / 1024.0,
             max_nonmonotone: 3,
-            max_grown_step_mm: 0.0,
             chord_below_cap: 0.0,
         }
     }
@@ -120,8 +111,6 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
     // The residual before the last iteration (for the convergence
     // prediction below).
     let mut res_prev = Real::INFINITY;
-    // The step cap of this iteration, mm (see max_grown_step_mm).
-    let mut max_step = s.max_step_mm;
     // Whether this iteration reuses the factors of the last one (see
     // chord_below_cap), and how many did so in a row.
     let mut reuse = false;
@@ -172,7 +161,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
         for k in 0..n / 2 {
             big = big.max((ws.dq[2 * k].powi(2) + ws.dq[2 * k + 1].powi(2)).sqrt());
         }
-        let cap = if big > max_step { max_step / big } else { 1.0 };
+        let cap = if big > s.max_step_mm { s.max_step_mm / big } else { 1.0 };
         // A step cut to a small fraction of the Newton step only walks
         // towards the solution: the next one can use these factors again
         // (a chord step; the matrix hardly changes over one capped step),
@@ -207,11 +196,6 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                 accepted = true;
                 jac_ready = with_jac;
                 res = r_trial;
-                max_step = if full && cap < 1.0 {
-                    (2.0 * max_step).min(s.max_grown_step_mm.max(s.max_step_mm))
-                } else {
-                    s.max_step_mm
-                };
                 break;
             }
             // A capped step along a zero-stiffness mode, e.g. a leaflet
@@ -222,7 +206,6 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                 accepted = true;
                 jac_ready = with_jac;
                 res = r_trial;
-                max_step = s.max_step_mm;
                 break;
             }
             alpha *= 0.5;
@@ -231,7 +214,6 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             }
         }
         if !accepted {
-            max_step = s.max_step_mm;
             // Watchdog: the residual is only piecewise smooth (a chorda
             // going slack, a contact opening), and a Newton step that
             // crosses a kink may raise |r| before the next step, with the
