@@ -67,7 +67,14 @@ pub fn folded_joint(net: &Network, x: &[Vec2]) -> Option<String> {
     for b in &net.bends {
         let u = x[b.i as usize] - x[b.a as usize];
         let v = x[b.b as usize] - x[b.i as usize];
-        let phi = (u.x * v.y - u.y * v.x).atan2(u.dot(&v));
+        let (c, d) = (u.x * v.y - u.y * v.x, u.dot(&v));
+        // |phi - phi0| > pi/2 only where cos(phi - phi0) < 0, i.e.
+        // d cos(phi0) + c sin(phi0) < 0 (times |u||v|): the angle itself
+        // only for those (with a margin, so the test is the same as before).
+        if d * b.cs0.0 + c * b.cs0.1 > 1e-9 * u.norm() * v.norm() {
+            continue;
+        }
+        let phi = c.atan2(d);
         let mut d = (phi - b.phi0).abs();
         if d > std::f64::consts::PI {
             d = std::f64::consts::TAU - d;
@@ -100,11 +107,14 @@ pub fn everted_edge(net: &Network, x: &[Vec2]) -> Option<String> {
             continue;
         }
         let dir = |k: usize, p: &[Vec2]| p[nodes[k + 1] as usize] - p[nodes[k] as usize];
-        let mut turn = wrap(angle(dir(0, x)) - angle(dir(0, &net.ref_pos)));
+        // Each link's direction angle once (the check runs after every
+        // solve, and atan2 is most of its cost).
+        let (mut a_now, mut a_was) = (angle(dir(0, x)), angle(dir(0, &net.ref_pos)));
+        let mut turn = wrap(a_now - a_was);
         for k in 1..nodes.len() - 1 {
-            let now = angle(dir(k, x)) - angle(dir(k - 1, x));
-            let was = angle(dir(k, &net.ref_pos)) - angle(dir(k - 1, &net.ref_pos));
-            turn += wrap(wrap(now) - wrap(was));
+            let (b_now, b_was) = (angle(dir(k, x)), angle(dir(k, &net.ref_pos)));
+            turn += wrap(wrap(b_now - a_now) - wrap(b_was - a_was));
+            (a_now, a_was) = (b_now, b_was);
         }
         if turn.abs() > std::f64::consts::FRAC_PI_2 {
             return Some(net.names[*nodes.last().unwrap_or(&0) as usize].clone());

@@ -114,6 +114,9 @@ pub struct Bend {
     pub kb: Real,
     /// Turning angle in the reference geometry, rad.
     pub phi0: Real,
+    /// (cos, sin) of `phi0`, for the fold test of
+    /// [`super::mechanical::folded_joint`] without an atan2 per joint.
+    pub cs0: (Real, Real),
 }
 
 /// Contact between the two leaflets (penalty).
@@ -481,6 +484,7 @@ impl Network {
                         b: ids[k + 1],
                         kb: e * width * t.powi(3) / (12.0 * lm),
                         phi0,
+                        cs0: (phi0.cos(), phi0.sin()),
                     });
                 }
             }
