@@ -271,6 +271,9 @@ pub struct Workspace {
     top: Vec<usize>,
     /// Scratch of the isogeometric assembly (`None` for the link chain).
     iga: Option<IgaScratch>,
+    /// The workspace of the link-chain start of an isogeometric solve
+    /// ([`super::link_start`]), made on first use.
+    pub(super) link_start: Option<Box<Workspace>>,
 }
 
 impl Workspace {
@@ -288,6 +291,7 @@ impl Workspace {
             prof: super::lu::Profile::dense(n),
             top: vec![0; n],
             iga: net.iga.as_deref().map(IgaScratch::new),
+            link_start: None,
         }
     }
 
@@ -319,6 +323,19 @@ impl Workspace {
             &mut self.prof.high,
             &mut self.top,
         )
+    }
+
+    /// Zeroes `jac`: in each column c only rows 0..=low[c], since the
+    /// profile bounds every non-zero of the last assembly and of its
+    /// factors (the rows below it are zero already). A quarter to a half
+    /// of the matrix on a banded Jacobian, where clearing all of it was a
+    /// tenth of an isogeometric solve's instructions.
+    fn clear_jacobian(&mut self) {
+        let n = self.r.len();
+        let a = self.jac.as_mut_slice();
+        for (c, &low) in self.prof.low.iter().enumerate().take(n) {
+            a[c * n..c * n + low.min(n - 1) + 1].fill(0.0);
+        }
     }
 
     /// Declares `jac` dense for the next [`Workspace::factor`].
@@ -704,7 +721,7 @@ impl Network {
         ws.r.as_mut_slice().fill(0.0);
         let n = ws.r.len();
         if jacobian {
-            ws.jac.as_mut_slice().fill(0.0);
+            ws.clear_jacobian();
             ws.prof.start();
         }
         let mut asm = Asm {
@@ -839,7 +856,7 @@ impl Network {
 /// then couple unknowns at most two nodes apart and the Newton matrix is a
 /// narrow band with a few couplings across it ([`super::lu`] skips the
 /// zeros outside it).
-fn band_order(free: &[bool], leaflet_nodes: &[Vec<u32>; 2], segments: &[ChordSeg]) -> Vec<u32> {
+pub(super) fn band_order(free: &[bool], leaflet_nodes: &[Vec<u32>; 2], segments: &[ChordSeg]) -> Vec<u32> {
     let mut key = vec![Real::NAN; free.len()];
     let n_al = leaflet_nodes[0].len();
     for (k, &g) in leaflet_nodes[0].iter().enumerate() {
