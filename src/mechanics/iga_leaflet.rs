@@ -37,7 +37,6 @@ use crate::case::{Case, IgaMesh, Side};
 use crate::iga::CurveBasis;
 use crate::iga::rod::{Rod, RodOptions, RodSection};
 use crate::{Real, Vec2};
-use nalgebra::Matrix2;
 use std::sync::Arc;
 
 /// Sentinel of a node that is not derived.
@@ -364,18 +363,17 @@ impl IgaLeaflets {
                     if jac { Some(&mut s.ek) } else { None },
                 );
                 let first = rod.element_ctrl(e).start;
-                for i in 0..w {
-                    let gi = self.ctrl[side][first + i];
+                let nodes = &self.ctrl[side][first..first + w];
+                for (i, &gi) in nodes.iter().enumerate() {
                     asm.force_ctrl(gi, Vec2::new(s.er[2 * i], s.er[2 * i + 1]));
-                    if jac {
-                        for j in 0..w {
-                            let gj = self.ctrl[side][first + j];
-                            let k = &s.ek;
-                            let (r0, r1) = ((2 * i) * n, (2 * i + 1) * n);
-                            let m = Matrix2::new(k[r0 + 2 * j], k[r0 + 2 * j + 1], k[r1 + 2 * j], k[r1 + 2 * j + 1]);
-                            asm.block_ctrl(gi, gj, &m);
-                        }
-                    }
+                }
+                if jac {
+                    let k = &s.ek;
+                    // Row-major 2w × 2w: block (i, j) column-major.
+                    asm.element_ctrl(nodes, |i, j| {
+                        let (r0, r1) = ((2 * i) * n + 2 * j, (2 * i + 1) * n + 2 * j);
+                        [k[r0], k[r1], k[r0 + 1], k[r1 + 1]]
+                    });
                 }
             }
         }
@@ -414,11 +412,11 @@ impl IgaLeaflets {
                     asm.force_ctrl(s.nodes[i], s.pair.force[i]);
                 }
                 if jac {
-                    for i in 0..m {
-                        for j in 0..m {
-                            asm.block_ctrl(s.nodes[i], s.nodes[j], &s.pair.jac[i * m + j]);
-                        }
-                    }
+                    let pj = &s.pair.jac;
+                    asm.element_ctrl(&s.nodes[..m], |i, j| {
+                        let b = &pj[i * m + j];
+                        [b[(0, 0)], b[(1, 0)], b[(0, 1)], b[(1, 1)]]
+                    });
                 }
             }
         }

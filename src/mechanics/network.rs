@@ -970,11 +970,52 @@ impl Asm<'_> {
         self.force_node(n as usize, f);
     }
 
-    /// Adds d(force on n)/d(x_m) for nodes that are not derived.
+    /// Adds the blocks of an element coupling the nodes `nodes` (none of
+    /// them derived): block (i, j) = `k(i, j)` = d(force on nodes[i]) /
+    /// d(x of nodes[j]). The same sums, in the same order, as
+    /// adding each block by itself, with the dof lookups and the
+    /// profile updated once per node instead of once per block.
     #[inline]
-    pub(super) fn block_ctrl(&mut self, n: u32, m: u32, k: &Matrix2<Real>) {
-        let (dn, dm) = (self.dof[n as usize], self.dof[m as usize]);
-        self.block_dof(dn, dm, k);
+    pub(super) fn element_ctrl(&mut self, nodes: &[u32], k: impl Fn(usize, usize) -> [Real; 4]) {
+        let Some((jac, prof)) = self.jac.as_mut() else { return };
+        let ld = self.n;
+        let mut d = [FIXED; 4 * crate::case::IGA_MAX_DEGREE + 4];
+        let d = &mut d[..nodes.len()];
+        let mut dmax = 0;
+        let mut any = false;
+        for (di, &g) in d.iter_mut().zip(nodes) {
+            *di = self.dof[g as usize];
+            if *di != FIXED {
+                dmax = dmax.max(*di);
+                any = true;
+            }
+        }
+        if !any {
+            return;
+        }
+        // Every pair of the element's free nodes is a block: the profile's
+        // bounds are the largest of them.
+        for &di in d.iter().filter(|&&di| di != FIXED) {
+            prof.block(di, dmax);
+            prof.block(dmax, di);
+        }
+        for (i, &dn) in d.iter().enumerate() {
+            if dn == FIXED {
+                continue;
+            }
+            for (j, &dm) in d.iter().enumerate() {
+                if dm == FIXED {
+                    continue;
+                }
+                let m = k(i, j);
+                let col0 = 2 * dm as usize * ld + 2 * dn as usize;
+                let c = &mut jac[col0..col0 + ld + 2];
+                c[0] += m[0];
+                c[1] += m[1];
+                c[ld] += m[2];
+                c[ld + 1] += m[3];
+            }
+        }
     }
 
     #[inline]
