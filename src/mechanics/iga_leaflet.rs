@@ -457,6 +457,22 @@ impl IgaLeaflets {
         })
     }
 
+    /// [`IgaLeaflets::polylines`] into `out` (resized), without allocating
+    /// once `out` has its size: the points straight from the control
+    /// points' positions in `x`.
+    pub fn polylines_into(&self, x: &[Vec2], out: &mut [Vec<Vec2>; 2]) {
+        for side in 0..2 {
+            let tab = &self.samples[side];
+            let ctrl = &self.ctrl[side];
+            let o = &mut out[side];
+            o.resize(tab.len(), Vec2::zeros());
+            for (k, p) in o.iter_mut().enumerate() {
+                let f = tab.first[k];
+                *p = tab.r(k).iter().zip(&ctrl[f..]).map(|(&v, &g)| x[g as usize] * v).sum();
+            }
+        }
+    }
+
     /// The parameter of sample `k` of `side`'s crossing polyline.
     pub fn sample_u(&self, side: usize, k: usize) -> Real {
         self.samples[side].u[k]

@@ -274,6 +274,8 @@ pub struct Workspace {
     /// The workspace of the link-chain start of an isogeometric solve
     /// ([`super::link_start`]), made on first use.
     pub(super) link_start: Option<Box<Workspace>>,
+    /// Scratch of the crossing test of a step ([`super::newton::crosses_in`]).
+    pub(super) cross: super::newton::CrossScratch,
 }
 
 impl Workspace {
@@ -292,6 +294,7 @@ impl Workspace {
             top: vec![0; n],
             iga: net.iga.as_deref().map(IgaScratch::new),
             link_start: None,
+            cross: Default::default(),
         }
     }
 

@@ -150,7 +150,10 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             ws.slack_band = false;
             ws.trial = trial;
             let phi = ws.r.norm_squared();
-            if r_trial.is_finite() && phi <= phi0 * (1.0 - 2e-4 * alpha * cap) && !crosses(net, x, &ws.trial) {
+            if r_trial.is_finite()
+                && phi <= phi0 * (1.0 - 2e-4 * alpha * cap)
+                && !crosses_in(net, x, &ws.trial, &mut ws.cross)
+            {
                 accepted = true;
                 jac_ready = full;
                 res = r_trial;
@@ -160,7 +163,12 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             // whose chordae are all slack turning about its hinge, leaves
             // the residual (nearly) unchanged until the chordae engage:
             // accept such flat steps so that the leaflet can travel there.
-            if full && cap < 1.0 && r_trial.is_finite() && phi <= phi0 * (1.0 + 1e-9) && !crosses(net, x, &ws.trial) {
+            if full
+                && cap < 1.0
+                && r_trial.is_finite()
+                && phi <= phi0 * (1.0 + 1e-9)
+                && !crosses_in(net, x, &ws.trial, &mut ws.cross)
+            {
                 accepted = true;
                 jac_ready = true;
                 res = r_trial;
@@ -185,7 +193,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                     ws.trial[g] = x[g] + Vec2::new(ws.dq[2 * k], ws.dq[2 * k + 1]) * cap;
                 }
                 net.sync(&mut ws.trial);
-                full_ok = !crosses(net, x, &ws.trial);
+                full_ok = !crosses_in(net, x, &ws.trial, &mut ws.cross);
             }
             if !full_ok {
                 let r = net.assemble(x, dp, false, ws);
@@ -215,8 +223,24 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
 /// before also counts: a leaflet may not slip round the other one's hinge
 /// (a fixed node, which no path test sees), as the annulus would stop it.
 pub fn crosses(net: &Network, x0: &[Vec2], x1: &[Vec2]) -> bool {
+    crosses_in(net, x0, x1, &mut CrossScratch::default())
+}
+
+/// The sampled curves of [`crosses`] for isogeometric leaflets, at the
+/// start and the end of a step (kept in the workspace: no allocation per
+/// trial point).
+#[derive(Clone, Debug, Default)]
+pub struct CrossScratch {
+    p0: [Vec<Vec2>; 2],
+    p1: [Vec<Vec2>; 2],
+}
+
+/// [`crosses`] with its scratch.
+pub fn crosses_in(net: &Network, x0: &[Vec2], x1: &[Vec2], cs: &mut CrossScratch) -> bool {
     if let Some(iga) = &net.iga {
-        return polylines_cross_on_step(&iga.polylines(x0), &iga.polylines(x1));
+        iga.polylines_into(x0, &mut cs.p0);
+        iga.polylines_into(x1, &mut cs.p1);
+        return polylines_cross_on_step(&cs.p0, &cs.p1);
     }
     let Some(c) = &net.contact else { return false };
     if links_cross(&c.chains, x1) && !links_cross(&c.chains, x0) {
@@ -462,7 +486,7 @@ pub fn pseudo_transient(
             ws.trial[g] = x[g] + Vec2::new(ws.dq[2 * k], ws.dq[2 * k + 1]) * cap;
         }
         net.sync(&mut ws.trial);
-        if crosses(net, x, &ws.trial) {
+        if crosses_in(net, x, &ws.trial, &mut ws.cross) {
             delta = (4.0 * delta).clamp(scale * 1e-3, dmax);
             res = net.assemble(x, dp, true, ws);
             continue;
