@@ -1079,11 +1079,24 @@ impl Asm<'_> {
         if let Some(iga) = self.iga
             && (iga.derived_node(a).is_some() || iga.derived_node(b).is_some())
         {
-            let mk = -k;
-            self.block(a, b, k);
-            self.block(a, a, &mk);
-            self.block(b, a, k);
-            self.block(b, b, &mk);
+            // The four blocks expanded to the control points at once:
+            // (i, j) = ±k R_i R_j, + across the member, - within an end.
+            const W: usize = 2 * (crate::case::IGA_MAX_DEGREE + 1);
+            let (mut nodes, mut wts, mut end) = ([0u32; W], [0.0; W], [false; W]);
+            let mut m = 0;
+            for (g, is_b) in [(a, false), (b, true)] {
+                let one = [(g as u32, 1.0)];
+                let masters = iga.derived_node(g).map_or(&one[..], |d| &d.masters[..]);
+                for &(c, w) in masters {
+                    (nodes[m], wts[m], end[m]) = (c, w, is_b);
+                    m += 1;
+                }
+            }
+            self.element_ctrl(&nodes[..m], |i, j| {
+                let v = k * (wts[i] * wts[j]);
+                let s = if end[i] == end[j] { -1.0 } else { 1.0 };
+                [s * v[(0, 0)], s * v[(1, 0)], s * v[(0, 1)], s * v[(1, 1)]]
+            });
             return;
         }
         let (da, db) = (self.dof[a], self.dof[b]);
