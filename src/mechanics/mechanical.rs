@@ -6,7 +6,6 @@
 //! Solved by Newton with load continuation from zero pressure: the step in
 //! pressure doubles after a success and halves after a failure.
 
-use super::link_start;
 use super::network::{FIXED, Mode, Network, SLACK_BAND_MM, Workspace};
 use super::newton::{self, NewtonSettings, NewtonStatus};
 use super::{SolveReport, Status};
@@ -315,7 +314,7 @@ fn from_rest(
     x: &mut [Vec2],
     dp: Real,
     ws: &mut Workspace,
-    mut rec: Option<&mut Recorder>,
+    rec: Option<&mut Recorder>,
     start: Option<MarchState>,
 ) -> SolveReport {
     debug_assert_eq!(net.mode, Mode::Mechanical);
@@ -328,12 +327,6 @@ fn from_rest(
         };
     }
     let s = settings();
-    // Isogeometric leaflets: the first step starts from the link chain's
-    // equilibrium (a resumed path is past its first step).
-    let first = match start {
-        None => link_start_guess(net, x, dp, ws, rec.as_deref_mut()),
-        Some(_) => None,
-    };
     if let Some(gap) = net.contact_gap() {
         let clearance = contact_clearance(net, x);
         if clearance < gap * (1.0 - 1e-9) {
@@ -351,7 +344,6 @@ fn from_rest(
                 },
                 rec,
                 start,
-                first,
             );
             return match r {
                 Ok((iters, res)) => accept(net, x, iters, res, "continuation"),
@@ -374,7 +366,6 @@ fn from_rest(
         &mut |x, lam, ws, obs| newton::solve_observed(net, x, dp * lam, &s, ws, obs),
         rec,
         start,
-        first,
     );
     match r {
         Ok((iters, res)) => accept(net, x, iters, res, "continuation"),
@@ -413,91 +404,6 @@ fn from_rest(
             )
         }
     }
-}
-
-/// The start of the first continuation step of an isogeometric network
-/// from rest: the equilibrium of its link chain ([`link_start::twin`]),
-/// solved from rest at `dp` ([`link_chain_plain`]), carried to the control
-/// points ([`link_start::start`]), and the link chain's Newton iterations.
-/// `None` for the link chain, or when the twin does not converge (the
-/// continuation then starts from rest). The twin's evaluated states are
-/// passed to `rec` (they are states of this solve's path), its steps are
-/// no checkpoints of it.
-fn link_start_guess(
-    net: &Network,
-    x: &[Vec2],
-    dp: Real,
-    ws: &mut Workspace,
-    mut rec: Option<&mut Recorder>,
-) -> Option<(Vec<Vec2>, usize)> {
-    let twin = link_start::twin(net)?;
-    let mut tws = ws.link_start.take().unwrap_or_else(|| Box::new(Workspace::new(&twin)));
-    tws.fit(&twin);
-    let mut y = x.to_vec();
-    let kept = rec.as_ref().map(|r| r.checkpoints.len());
-    let iters = link_chain_plain(&twin, &mut y, dp, &mut tws, rec.as_deref_mut());
-    if let (Some(r), Some(n)) = (rec, kept) {
-        r.checkpoints.truncate(n);
-    }
-    ws.link_start = Some(tws);
-    let iters = iters?;
-    let mut x0 = x.to_vec();
-    link_start::start(net, &twin, &y, &mut x0);
-    Some((x0, iters))
-}
-
-/// Newton iterations a link-chain start may spend: about four solves of
-/// the reference valve's chain (10 iterations each). A chain that needs
-/// more is near a snap or flail, where its equilibrium is no start worth
-/// having.
-const LINK_START_MAX_ITER: usize = 40;
-
-/// The continuation from rest of a link chain whose leaflets are clear of
-/// each other at rest (no contact-gap continuation), without the
-/// pseudo-time fallback or the diagnosis of a failure, giving up after
-/// [`LINK_START_MAX_ITER`] iterations: its iterations when it converged to
-/// an accepted state.
-fn link_chain_plain(
-    net: &Network,
-    x: &mut [Vec2],
-    dp: Real,
-    ws: &mut Workspace,
-    rec: Option<&mut Recorder>,
-) -> Option<usize> {
-    debug_assert!(net.iga.is_none());
-    let s = settings();
-    let free = net.free_nodes.clone();
-    let mut spent = 0;
-    let r = march(
-        net,
-        &free,
-        x,
-        ws,
-        &mut |x, lam, ws, obs| {
-            if spent >= LINK_START_MAX_ITER {
-                return newton::NewtonReport {
-                    status: NewtonStatus::MaxIterations,
-                    iterations: 0,
-                    residual_n: Real::NAN,
-                };
-            }
-            let rep = newton::solve_observed(
-                net,
-                x,
-                dp * lam,
-                &NewtonSettings { max_iter: LINK_START_MAX_ITER - spent, ..s },
-                ws,
-                obs,
-            );
-            spent += rep.iterations;
-            rep
-        },
-        rec,
-        None,
-        None,
-    );
-    let (iters, res) = r.ok()?;
-    accept(net, x, iters, res, "continuation").status.is_converged().then_some(iters)
 }
 
 /// The state of a [`march`] after a converged step.
@@ -751,15 +657,8 @@ fn march(
     solve_at: &mut StepSolve,
     mut rec: Option<&mut Recorder>,
     start: Option<MarchState>,
-    mut first: Option<(Vec<Vec2>, usize)>,
 ) -> Result<(usize, Real), MarchFailure> {
-    let mut st = start.unwrap_or_else(|| MarchState {
-        good: x.to_vec(),
-        prev: None,
-        lam: 0.0,
-        step: 1.0,
-        iters: first.as_ref().map_or(0, |f| f.1),
-    });
+    let mut st = start.unwrap_or_else(|| MarchState { good: x.to_vec(), prev: None, lam: 0.0, step: 1.0, iters: 0 });
     let n = (2 * free.len()).max(1) as Real;
     let budget = ((MARCH_FLOPS / (n * n * n / 3.0)) as usize).max(MIN_MARCH_ITERATIONS);
     if let Some(r) = rec.as_deref_mut() {
@@ -769,17 +668,8 @@ fn march(
     loop {
         let target = (st.lam + st.step).min(1.0);
         x.copy_from_slice(&st.good);
-        // The first step from a given start (the link chain's equilibrium,
-        // [`link_start_guess`]): tried once, at the full step.
-        let guessed = match first.take() {
-            Some((g, _)) if st.prev.is_none() && target == 1.0 => {
-                x.copy_from_slice(&g);
-                true
-            }
-            _ => false,
-        };
         // Secant predictor from the last two converged states.
-        if let (false, Some((p, lp))) = (guessed, &st.prev) {
+        if let Some((p, lp)) = &st.prev {
             let f = (target - st.lam) / (st.lam - lp).max(1e-300);
             if f.is_finite() && f <= 4.0 {
                 for &g in free {
@@ -811,10 +701,6 @@ fn march(
             if st.lam >= 1.0 {
                 return Ok((st.iters, rep.residual_n));
             }
-        } else if guessed {
-            // The same step again from the converged state, as without the
-            // guess.
-            continue;
         } else {
             st.step *= 0.5;
             if st.step < MIN_STEP || st.iters > budget {

@@ -9,7 +9,6 @@ pub mod discretisation;
 pub mod iga_leaflet;
 pub mod kernels;
 pub mod kinematic;
-pub mod link_start;
 pub mod lu;
 pub mod mechanical;
 pub mod network;

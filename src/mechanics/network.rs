@@ -271,9 +271,6 @@ pub struct Workspace {
     top: Vec<usize>,
     /// Scratch of the isogeometric assembly (`None` for the link chain).
     iga: Option<IgaScratch>,
-    /// The workspace of the link-chain start of an isogeometric solve
-    /// ([`super::link_start`]), made on first use.
-    pub(super) link_start: Option<Box<Workspace>>,
     /// Scratch of the crossing test of a step ([`super::newton::crosses_in`]).
     pub(super) cross: super::newton::CrossScratch,
 }
@@ -293,7 +290,6 @@ impl Workspace {
             prof: super::lu::Profile::dense(n),
             top: vec![0; n],
             iga: net.iga.as_deref().map(IgaScratch::new),
-            link_start: None,
             cross: Default::default(),
         }
     }
@@ -859,7 +855,7 @@ impl Network {
 /// then couple unknowns at most two nodes apart and the Newton matrix is a
 /// narrow band with a few couplings across it ([`super::lu`] skips the
 /// zeros outside it).
-pub(super) fn band_order(free: &[bool], leaflet_nodes: &[Vec<u32>; 2], segments: &[ChordSeg]) -> Vec<u32> {
+fn band_order(free: &[bool], leaflet_nodes: &[Vec<u32>; 2], segments: &[ChordSeg]) -> Vec<u32> {
     let mut key = vec![Real::NAN; free.len()];
     let n_al = leaflet_nodes[0].len();
     for (k, &g) in leaflet_nodes[0].iter().enumerate() {
