@@ -185,11 +185,20 @@ pub struct Closest {
 /// The minimiser of |x(t) - s| over element `e` (local t in [0, 1]):
 /// (t, distance).
 fn on_element(cs: &CurveState, w: usize, e: usize, s: Vec2) -> (Real, Real) {
+    // g'(t), g''(t) and the squared distance (its root is taken once, at
+    // the end: the comparisons are the same on squares).
     let g1 = |t: Real| {
         let (x, d1, d2) = cs.eval_t(w, e, t);
         let r = x - s;
-        (r.dot(&d1), d1.norm_squared() + r.dot(&d2), r.norm())
+        (r.dot(&d1), d1.norm_squared() + r.dot(&d2), r.norm_squared())
     };
+    let (t, d2) = on_element_sq(g1);
+    (t, d2.sqrt())
+}
+
+/// [`on_element`] on the squared distance.
+#[inline]
+fn on_element_sq(g1: impl Fn(Real) -> (Real, Real, Real)) -> (Real, Real) {
     let (fa, _, da) = g1(0.0);
     let (fb, _, db) = g1(1.0);
     if fa >= 0.0 && fb <= 0.0 {
