@@ -278,6 +278,8 @@ pub struct Workspace {
     /// contact reach (min x, min y, max x, max y), for the contact's broad
     /// phase.
     boxes: Vec<[Real; 4]>,
+    /// Scratch of the crossing test of a step ([`super::newton::crosses_in`]).
+    pub(super) cross: super::newton::CrossScratch,
 }
 
 impl Workspace {
@@ -296,6 +298,7 @@ impl Workspace {
             top: vec![0; n],
             iga: net.iga.as_deref().map(IgaScratch::new),
             boxes: Vec::new(),
+            cross: Default::default(),
         }
     }
 
@@ -327,6 +330,19 @@ impl Workspace {
             &mut self.prof.high,
             &mut self.top,
         )
+    }
+
+    /// Zeroes `jac`: in each column c only rows 0..=low[c], since the
+    /// profile bounds every non-zero of the last assembly and of its
+    /// factors (the rows below it are zero already). A quarter to a half
+    /// of the matrix on a banded Jacobian, where clearing all of it was a
+    /// tenth of an isogeometric solve's instructions.
+    fn clear_jacobian(&mut self) {
+        let n = self.r.len();
+        let a = self.jac.as_mut_slice();
+        for (c, &low) in self.prof.low.iter().enumerate().take(n) {
+            a[c * n..c * n + low.min(n - 1) + 1].fill(0.0);
+        }
     }
 
     /// Declares `jac` dense for the next [`Workspace::factor`].
@@ -713,7 +729,7 @@ impl Network {
         ws.r.as_mut_slice().fill(0.0);
         let n = ws.r.len();
         if jacobian {
-            ws.jac.as_mut_slice().fill(0.0);
+            ws.clear_jacobian();
             ws.prof.start();
         }
         let mut asm = Asm {
@@ -975,11 +991,52 @@ impl Asm<'_> {
         self.force_node(n as usize, f);
     }
 
-    /// Adds d(force on n)/d(x_m) for nodes that are not derived.
+    /// Adds the blocks of an element coupling the nodes `nodes` (none of
+    /// them derived): block (i, j) = `k(i, j)` = d(force on nodes[i]) /
+    /// d(x of nodes[j]). The same sums, in the same order, as
+    /// adding each block by itself, with the dof lookups and the
+    /// profile updated once per node instead of once per block.
     #[inline]
-    pub(super) fn block_ctrl(&mut self, n: u32, m: u32, k: &Matrix2<Real>) {
-        let (dn, dm) = (self.dof[n as usize], self.dof[m as usize]);
-        self.block_dof(dn, dm, k);
+    pub(super) fn element_ctrl(&mut self, nodes: &[u32], k: impl Fn(usize, usize) -> [Real; 4]) {
+        let Some((jac, prof)) = self.jac.as_mut() else { return };
+        let ld = self.n;
+        let mut d = [FIXED; 4 * crate::case::IGA_MAX_DEGREE + 4];
+        let d = &mut d[..nodes.len()];
+        let mut dmax = 0;
+        let mut any = false;
+        for (di, &g) in d.iter_mut().zip(nodes) {
+            *di = self.dof[g as usize];
+            if *di != FIXED {
+                dmax = dmax.max(*di);
+                any = true;
+            }
+        }
+        if !any {
+            return;
+        }
+        // Every pair of the element's free nodes is a block: the profile's
+        // bounds are the largest of them.
+        for &di in d.iter().filter(|&&di| di != FIXED) {
+            prof.block(di, dmax);
+            prof.block(dmax, di);
+        }
+        for (i, &dn) in d.iter().enumerate() {
+            if dn == FIXED {
+                continue;
+            }
+            for (j, &dm) in d.iter().enumerate() {
+                if dm == FIXED {
+                    continue;
+                }
+                let m = k(i, j);
+                let col0 = 2 * dm as usize * ld + 2 * dn as usize;
+                let c = &mut jac[col0..col0 + ld + 2];
+                c[0] += m[0];
+                c[1] += m[1];
+                c[ld] += m[2];
+                c[ld + 1] += m[3];
+            }
+        }
     }
 
     #[inline(always)]
@@ -1040,11 +1097,24 @@ impl Asm<'_> {
         if let Some(iga) = self.iga
             && (iga.derived_node(a).is_some() || iga.derived_node(b).is_some())
         {
-            let mk = -k;
-            self.block(a, b, k);
-            self.block(a, a, &mk);
-            self.block(b, a, k);
-            self.block(b, b, &mk);
+            // The four blocks expanded to the control points at once:
+            // (i, j) = ±k R_i R_j, + across the member, - within an end.
+            const W: usize = 2 * (crate::case::IGA_MAX_DEGREE + 1);
+            let (mut nodes, mut wts, mut end) = ([0u32; W], [0.0; W], [false; W]);
+            let mut m = 0;
+            for (g, is_b) in [(a, false), (b, true)] {
+                let one = [(g as u32, 1.0)];
+                let masters = iga.derived_node(g).map_or(&one[..], |d| &d.masters[..]);
+                for &(c, w) in masters {
+                    (nodes[m], wts[m], end[m]) = (c, w, is_b);
+                    m += 1;
+                }
+            }
+            self.element_ctrl(&nodes[..m], |i, j| {
+                let v = k * (wts[i] * wts[j]);
+                let s = if end[i] == end[j] { -1.0 } else { 1.0 };
+                [s * v[(0, 0)], s * v[(1, 0)], s * v[(0, 1)], s * v[(1, 1)]]
+            });
             return;
         }
         let (da, db) = (self.dof[a], self.dof[b]);
