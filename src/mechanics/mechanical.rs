@@ -160,7 +160,8 @@ fn settings() -> NewtonSettings {
 /// other), the solve is repeated with [`settings`], so that no valve
 /// solves worse than before. Growing the cap after full capped steps was
 /// tried too, and made isolated lengths land on another branch (2 of
-/// 4 000 on regurgitation-pl): the cap stays 0.5 mm.
+/// 4 000 on regurgitation-pl): the cap stays 0.5 mm. Isogeometric
+/// leaflets do not use it ([`from_rest_tracked`]).
 fn fast_settings() -> NewtonSettings {
     NewtonSettings { chord_below_cap: 0.5, ..settings() }
 }
@@ -359,6 +360,12 @@ fn from_rest_tracked(
     mut rec: Option<&mut Recorder>,
     start: Option<MarchState>,
 ) -> (SolveReport, bool) {
+    if net.iga.is_some() {
+        // Chord steps made the isogeometric leaflets' solve slower (intact,
+        // cubic 40/32 elements: 731 -> 1 236 µs): their first attempt is
+        // the conservative one.
+        return (from_rest_with(net, x, dp, ws, rec, start, &settings()), true);
+    }
     let x0 = x.to_vec();
     let fast = from_rest_with(net, x, dp, ws, rec.as_deref_mut(), start, &fast_settings());
     // A flail verdict is an answer too (the leaflet has no support at
