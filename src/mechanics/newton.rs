@@ -29,6 +29,10 @@ pub struct NewtonSettings {
     /// three in a row), without assembling or factorising its Jacobian.
     /// Default 0: always a fresh matrix.
     pub chord_below_cap: Real,
+    /// Below this force imbalance, N, the next iteration also reuses the
+    /// factors (at most three in a row, and only while each such step
+    /// lowers the imbalance fourfold). Default 0: never.
+    pub chord_below_residual_n: Real,
 }
 
 impl Default for NewtonSettings {
@@ -40,6 +44,7 @@ impl Default for NewtonSettings {
             min_alpha: 1.0 / 1024.0,
             max_nonmonotone: 3,
             chord_below_cap: 0.0,
+            chord_below_residual_n: 0.0,
         }
     }
 }
@@ -166,7 +171,10 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
         // towards the solution: the next one can use these factors again
         // (a chord step; the matrix hardly changes over one capped step),
         // which saves its Jacobian and its factorisation.
-        let chord_next = cap < s.chord_below_cap && chords < 3 && !last;
+        // Near the solution, too (chord_below_residual_n): a chord step
+        // there still gains at least a factor 4, or the matrix is renewed.
+        let walk = cap < s.chord_below_cap;
+        let chord_next = (walk || res < s.chord_below_residual_n) && chords < 3 && !last;
         // The slack band for the first iterations only (see Workspace): the
         // matrix assembled at the full step is the next iteration's.
         let band_next = it < BAND_ITERATIONS;
@@ -248,7 +256,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             x[g as usize] = ws.trial[g as usize];
         }
         net.sync(x);
-        reuse = accepted && alpha == 1.0 && chord_next;
+        reuse = accepted && alpha == 1.0 && chord_next && (walk || chords == 0 || res < 0.25 * res_prev);
         let converged = res < s.tol_n;
         if !jac_ready && !reuse && !converged {
             ws.slack_band = band_next;
