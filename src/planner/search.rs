@@ -299,8 +299,23 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     if plan.objective == Objective::Pareto {
         mark_pareto(&mut done, |r| &r.metrics, |r| &mut r.pareto);
     }
+    // Windows: first for the plans whose window can decide a rank up to
+    // `top` (it breaks ties inside a tie group), then for the other plans
+    // shown. A window costs tens of solves per neochord, and most finished
+    // candidates are never shown.
+    let mut windowed = vec![false; done.len()];
+    for i in rank::window_dependent(&done, plan.tie_rel, top) {
+        windowed[i] = true;
+    }
+    solves += add_windows(&ctx, &mut done, &windowed);
+    // The enumeration order names the layout across the re-ranking.
+    let windowed: std::collections::HashSet<usize> =
+        done.iter().zip(&windowed).filter(|(_, w)| **w).map(|(r, _)| r.order).collect();
     rank::rank(&mut done, plan.tie_rel);
     done.truncate(top);
+    let missing: Vec<bool> = done.iter().map(|r| !windowed.contains(&r.order)).collect();
+    solves += add_windows(&ctx, &mut done, &missing);
+    rank::rank(&mut done, plan.tie_rel);
     // Complete the Monte Carlo of the shown plans that stopped early, so
     // every shown P(success) is over the full count.
     if let Some(d) = draws.as_ref() {
@@ -360,6 +375,12 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     })
 }
 
+/// Computes the windows ([`Finish::windows`]) of the plans marked in `which`,
+/// in parallel; returns the solves done.
+fn add_windows(ctx: &Finish, plans: &mut [Ranked], which: &[bool]) -> usize {
+    plans.par_iter_mut().zip(which.par_iter()).map(|(r, w)| if *w { ctx.windows(r) } else { 0 }).sum()
+}
+
 /// Most feasible candidates finished (robust lengths, Monte Carlo,
 /// windows) when fewer than `top` qualify: ten tables' worth, at least 100
 /// (a bound on the work of a large search; P(success) and the objective
@@ -406,8 +427,10 @@ struct Finish<'a> {
 
 impl Finish<'_> {
     /// The candidate as a ranked plan: robust lengths (feasible candidates
-    /// with a Monte Carlo), its numbers there (from rest), its risk, its
-    /// windows and whether it qualifies. Returns the solves done too.
+    /// with a Monte Carlo), its numbers there (from rest), its risk and
+    /// whether it qualifies; its windows are left to [`Finish::windows`]
+    /// (only the plans that can be shown need them). Returns the solves
+    /// done too.
     fn finish(&self, c: &Candidate) -> (Ranked, usize) {
         let plan = self.plan;
         let tol = plan.length_tolerance_mm;
@@ -447,27 +470,6 @@ impl Finish<'_> {
             }
             _ => None,
         };
-        let limits = robust::window_limits(plan);
-        let windows = if metrics.feasible && !lengths.is_empty() {
-            robust::length_windows(&mut ev, &lengths, limits)
-        } else {
-            Vec::new()
-        };
-        let window = if !metrics.feasible || lengths.is_empty() {
-            None
-        } else if lengths.len() == 1 {
-            if tol > 0.0 {
-                robust::length_windows_tol(&mut ev, &lengths, limits, tol).first().copied()
-            } else {
-                windows.first().copied()
-            }
-        } else {
-            let m = robust::common_margin(&mut ev, &lengths, tol, 5.0);
-            // 0 - m, not -m: no "-0" in the output when there is no margin.
-            Some((0.0 - m, m))
-        };
-        // Leave the numbers as reported (the window search moved the state).
-        metrics = ev.eval_robust(&lengths, tol);
         let qualifies = metrics.feasible
             && (plan.min_success <= 0.0 || risk.as_ref().is_none_or(|r| r.p_success >= plan.min_success));
         let mut layout = c.layout.clone();
@@ -482,8 +484,8 @@ impl Finish<'_> {
                 metrics,
                 objective,
                 optimum_objective: c.objective,
-                window,
-                windows,
+                window: None,
+                windows: Vec::new(),
                 pareto: c.pareto,
                 order: c.order,
                 risk,
@@ -492,6 +494,39 @@ impl Finish<'_> {
             },
             ev.solves,
         )
+    }
+}
+
+impl Finish<'_> {
+    /// The windows of a finished plan at its reported lengths: the
+    /// per-neochord `windows` (nominal) and the format-1 `window` (with the
+    /// length tolerance; the common margin of several neochordae). Empty
+    /// when the plan is infeasible there. Returns the solves done.
+    fn windows(&self, r: &mut Ranked) -> usize {
+        let plan = self.plan;
+        let tol = plan.length_tolerance_mm;
+        let lengths: Vec<Real> = r.layout.neos.iter().map(|n| n.length_mm).collect();
+        if !r.metrics.feasible || lengths.is_empty() {
+            return 0;
+        }
+        let mut ev = Evaluator::new(self.case, self.base_net, self.base_x, &r.layout);
+        ev.set_load_cases(self.loads);
+        ev.set_base_path(self.path.clone());
+        ev.canonical = true;
+        let limits = robust::window_limits(plan);
+        r.windows = robust::length_windows(&mut ev, &lengths, limits);
+        r.window = if lengths.len() == 1 {
+            if tol > 0.0 {
+                robust::length_windows_tol(&mut ev, &lengths, limits, tol).first().copied()
+            } else {
+                r.windows.first().copied()
+            }
+        } else {
+            let m = robust::common_margin(&mut ev, &lengths, tol, 5.0);
+            // 0 - m, not -m: no "-0" in the output when there is no margin.
+            Some((0.0 - m, m))
+        };
+        ev.solves
     }
 }
 

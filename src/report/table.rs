@@ -290,7 +290,7 @@ pub fn plan_table(case: &crate::case::Case, res: &crate::planner::PlanResult) ->
     if done < nf {
         let _ = writeln!(
             s,
-            "{done} of {nf} feasible layouts finished (robust lengths, risk, windows), in order of their nominal objective"
+            "{done} of {nf} feasible layouts finished (robust lengths, risk), in order of their nominal objective"
         );
     }
     if !res.plans.iter().any(|r| r.qualifies) {
