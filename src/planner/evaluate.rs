@@ -678,6 +678,15 @@ impl Evaluator {
         &self.x
     }
 
+    /// Returns to an earlier solve: the neochordae at `lengths` and the
+    /// positions `x` that were their equilibrium ([`Evaluator::positions`]
+    /// right after it), so that the next warm start begins there without
+    /// solving again.
+    pub fn restore(&mut self, lengths: &[Real], x: &[Vec2]) {
+        self.set_lengths(lengths);
+        self.x.copy_from_slice(x);
+    }
+
     /// Names of the cuts of a layout.
     pub fn cut_names(case: &Case, layout: &Layout) -> Vec<String> {
         layout.cuts.iter().map(|c| cut_name(case, c)).collect()

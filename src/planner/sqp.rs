@@ -19,15 +19,18 @@
 //!
 //! The step is taken when the penalised objective of the re-solved valve
 //! (objective + 100 x violation, what the other searches minimise) falls;
-//! the trust radius Delta doubles then and halves otherwise. The kinks of
+//! the trust radius Delta doubles then and halves otherwise. A rejected
+//! step changes only Delta: the model at l is kept and the valve returns to
+//! l's equilibrium without a solve (about a third of the solves and two
+//! thirds of the linearisations of a search). The kinks of
 //! the minimax and of the tension-only and contact laws are handled by the
 //! epigraph and by the trust region; a slack neochord has zero gradient, so
 //! the search starts from lengths where every neochord is taut (the best
 //! single-neochord lengths).
 
 use super::evaluate::{Evaluator, Linearisation, Metrics};
-use crate::Real;
 use crate::case::{Objective, Plan};
+use crate::{Real, Vec2};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 
@@ -226,17 +229,27 @@ pub fn minimise(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), value:
     let plan = ev.plan().clone();
     let mut l: Vec<Real> = start.iter().map(|v| v.clamp(bounds.0, bounds.1)).collect();
     let (mut v, mut m) = value(ev, &l);
+    // The equilibrium at l (the valuation leaves the state at its nominal
+    // lengths): a rejected trial returns to it instead of re-solving.
+    let mut x_l: Vec<Vec2> = ev.positions().to_vec();
+    // The model at l, kept while trials from l are rejected (only the
+    // trust radius changes).
+    let mut model: Option<Linearisation> = None;
     let mut delta = TRUST_START_MM;
     let mut steps = 0;
     while steps < MAX_STEPS && delta >= TRUST_MIN_MM {
         steps += 1;
-        // The model at l: a nominal (warm) solve, then its sensitivities.
-        let nominal = ev.eval(&l);
-        if !nominal.status.is_converged() {
-            break;
+        if model.is_none() {
+            // The model at l: a nominal (warm) solve, then its
+            // sensitivities.
+            let nominal = ev.eval(&l);
+            if !nominal.status.is_converged() {
+                break;
+            }
+            model = ev.linearise();
         }
-        let Some(lin) = ev.linearise() else { break };
-        let Some(d) = step(&lin, &plan, &l, bounds, delta) else { break };
+        let Some(lin) = model.as_ref() else { break };
+        let Some(d) = step(lin, &plan, &l, bounds, delta) else { break };
         let norm = d.iter().fold(0.0, |a: Real, b| a.max(b.abs()));
         if norm < 1e-6 {
             break;
@@ -247,10 +260,13 @@ pub fn minimise(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), value:
             l = trial;
             v = tv;
             m = tm;
+            x_l.copy_from_slice(ev.positions());
+            model = None;
             if norm >= 0.9 * delta {
                 delta = (2.0 * delta).min(TRUST_MAX_MM);
             }
         } else {
+            ev.restore(&l, &x_l);
             delta = 0.5 * norm.min(delta);
         }
     }
