@@ -7,9 +7,10 @@
 //! infeasible probes are not certified infeasible by their constraint
 //! values and slopes (so that no feasible piece is stepped over; coaptation
 //! is continuous in the length), then Brent's method between the
-//! neighbours of the best probe. For several neochordae, Nelder-Mead
-//! started at the best single-neochord lengths. On the regurgitation
-//! problem this matches a 0.02 mm grid (tests/planner.rs).
+//! neighbours of the best probe (on the regurgitation problem this matches
+//! a 0.02 mm grid, tests/planner.rs). For several neochordae, sequential
+//! quadratic steps on the sensitivities ([`super::sqp`]) from two or three
+//! starts ([`optimise`]).
 
 use super::evaluate::{Evaluator, Metrics};
 use crate::Real;
@@ -181,20 +182,28 @@ fn scan(cost: &Cost, bounds: (Real, Real)) -> Vec<Probe> {
 /// Optimises the lengths of the evaluator's neochordae within `bounds`,
 /// starting from `start` (one per neochord). `tol` is the plan's length
 /// tolerance (robust evaluation when > 0). One neochord: [`scan`], then
-/// Brent between the neighbours of the best probe. Several: Nelder-Mead
-/// from `start`.
+/// Brent between the neighbours of the best probe. Several: sequential
+/// quadratic steps ([`super::sqp`]) from two or three starts built from
+/// `start` (the best single-neochord lengths) and the taut lengths.
 pub fn optimise(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), tol: Real) -> Optimum {
     let k = start.len();
     if k >= 2 {
-        // Sequential quadratic steps on the sensitivities, from three
-        // starts: the best single-neochord lengths, every neochord taut
-        // (SQP_TAUT_MM shorter than its span at rest: a slack neochord has
-        // no gradient to follow), and their midpoint. The best is kept.
+        // Sequential quadratic steps on the sensitivities, from every
+        // neochord taut (SQP_TAUT_MM shorter than its span at rest: a slack
+        // neochord has no gradient to follow), from the midpoint of that and
+        // the best single-neochord lengths, and, for two neochordae, from
+        // the best single-neochord lengths themselves. The best is kept.
+        // With three or more neochordae the single-neochord lengths leave
+        // most of them slack (each alone carries the load at its own
+        // optimum), where the search cannot move them: on the shipped
+        // problems that start won only layouts that end folded or more than
+        // 3 % from the best, at a third of the solves (docs/performance.md).
         let plan = ev.plan().clone();
         let taut: Vec<Real> = ev.span_lengths().iter().map(|s| (s - SQP_TAUT_MM).clamp(bounds.0, bounds.1)).collect();
         let mid: Vec<Real> = start.iter().zip(&taut).map(|(a, b)| 0.5 * (a + b)).collect();
+        let starts = if k == 2 { vec![start.to_vec(), taut, mid] } else { vec![taut, mid] };
         let mut best: Option<super::sqp::SqpResult> = None;
-        for s0 in [start.to_vec(), taut, mid] {
+        for s0 in starts {
             if best.as_ref().is_some_and(|b| b.lengths == s0) {
                 continue;
             }
@@ -207,7 +216,7 @@ pub fn optimise(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), tol: R
                 best = Some(r);
             }
         }
-        let r = best.expect("three starts");
+        let r = best.expect("at least two starts");
         return Optimum { lengths: r.lengths, metrics: r.metrics, value: r.value };
     }
     let cost = Cost { ev: RefCell::new(ev), bounds, tol, best: RefCell::new(None) };
