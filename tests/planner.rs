@@ -611,3 +611,47 @@ fn plan_warns_when_the_leaflet_discretisation_is_coarse() {
     }
     assert_eq!(discretisation_warning(&fine, &estimate(&fine)), None);
 }
+
+/// Windows are computed only for the plans that are shown and those whose
+/// window breaks a tie deciding what is shown: a shorter table is the head
+/// of a longer one (same layouts, lengths, numbers and windows), and every
+/// shown feasible plan has one window per neochord and its format-1
+/// window, ordered inside each tie group as the ranking says.
+#[test]
+fn a_short_table_is_the_head_of_a_long_one() {
+    let case = problems().join("regurgitation-pl.toml");
+    let case = case.to_str().unwrap();
+    let (_, short) = json_of(&["plan", case, "--json", "-", "--samples", "0", "--top", "3"]);
+    let (_, long) = json_of(&["plan", case, "--json", "-", "--samples", "0", "--top", "10"]);
+    let (s, l) = (short["plans"].as_array().unwrap(), long["plans"].as_array().unwrap());
+    assert_eq!(s.len(), 3);
+    assert_eq!(l.len(), 10);
+    assert_eq!(&s[..], &l[..3]);
+    // The group of the third plan has more members than the short table
+    // shows, so its windows decided which of them are shown.
+    assert_eq!(l[3]["tie_group"], l[2]["tie_group"]);
+    let narrowest = |p: &Value| {
+        p["length_windows_mm"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w[1].as_f64().unwrap() - w[0].as_f64().unwrap())
+            .fold(f64::INFINITY, f64::min)
+    };
+    for p in l {
+        if p["feasible"] == true {
+            let n = p["neochordae"].as_array().unwrap().len();
+            assert_eq!(p["length_windows_mm"].as_array().unwrap().len(), n, "{p}");
+            assert_eq!(p["length_window_mm"].is_null(), n == 0, "{p}");
+        }
+    }
+    for w in l.windows(2) {
+        let same = w[0]["tie_group"] == w[1]["tie_group"]
+            && w[0]["tie_group"] != Value::Null
+            && w[0]["neochordae"].as_array().unwrap().len() == w[1]["neochordae"].as_array().unwrap().len()
+            && w[0]["cut"].as_array().unwrap().len() == w[1]["cut"].as_array().unwrap().len();
+        if same {
+            assert!(narrowest(&w[0]) >= narrowest(&w[1]), "window order: {} then {}", w[0], w[1]);
+        }
+    }
+}
