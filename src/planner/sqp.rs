@@ -206,7 +206,12 @@ fn step(lin: &Linearisation, plan: &Plan, l: &[Real], bounds: (Real, Real), delt
     }
     let a = CscMatrix::new_from_triplets(row, nv, ai, aj, av);
     let cones = [NonnegativeConeT(row)];
-    let settings = DefaultSettingsBuilder::default().verbose(false).max_iter(100).build().ok()?;
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(100)
+        .iterative_refinement_enable(false)
+        .build()
+        .ok()?;
     let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).ok()?;
     solver.solve();
     let sol = &solver.solution;
