@@ -206,6 +206,9 @@ fn step(lin: &Linearisation, plan: &Plan, l: &[Real], bounds: (Real, Real), delt
     }
     let a = CscMatrix::new_from_triplets(row, nv, ai, aj, av);
     let cones = [NonnegativeConeT(row)];
+    // Without iterative refinement of the KKT solves: a trust-region step
+    // needs the interior point's 1e-8, not 1e-13 linear solves (5 % of a
+    // plan's time, the steps unchanged to 1e-7 mm).
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(100)
