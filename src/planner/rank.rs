@@ -66,7 +66,7 @@ fn in_group(a: &Ranked, b: &Ranked) -> Ordering {
 
 /// The qualifying plans in objective order (Pareto plans first) and the
 /// index ranges of their tie groups in that order.
-fn groups<'a>(q: &mut [&'a Ranked], tie_rel: Real) -> Vec<std::ops::Range<usize>> {
+fn groups(q: &mut [&Ranked], tie_rel: Real) -> Vec<std::ops::Range<usize>> {
     // Pareto plans (objective "pareto") first among the qualifying.
     q.sort_by(|a, b| (!a.pareto).cmp(&!b.pareto).then(a.objective.total_cmp(&b.objective)).then(a.order.cmp(&b.order)));
     let mut out = Vec::new();
