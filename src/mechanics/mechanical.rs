@@ -155,10 +155,13 @@ fn settings() -> NewtonSettings {
 /// step, [`NewtonSettings::chord_below_cap`]). Measured on `compare` of
 /// 8 000 layouts 0.01 mm apart (regurgitation-pl and intact, canonical
 /// solves): 1.4x faster, every number the same as without. Where that
-/// attempt neither converges nor finds the valve flail (on the flail valve
-/// of the echo walkthrough a chord step swung the leaflet through the
-/// other), the solve is repeated with [`settings`], so that no valve
-/// solves worse than before. Growing the cap after full capped steps was
+/// attempt does not converge (on the flail valve of the echo walkthrough
+/// a chord step swung the leaflet through the other; the reference valve
+/// refined to 40/32 links ended flail), the solve is repeated with
+/// [`settings`], so that no valve solves worse than before (a flail
+/// valve pays for both attempts; a solve it slows down, such as a
+/// neochord 3 mm longer than its span on regurgitation-pl, 41 -> 59
+/// iterations, is the price of the average). Growing the cap after full capped steps was
 /// tried too, and made isolated lengths land on another branch (2 of
 /// 4 000 on regurgitation-pl): the cap stays 0.5 mm. Isogeometric
 /// leaflets do not use it ([`from_rest_tracked`]).
@@ -343,9 +346,8 @@ pub fn solve_from_rest(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspa
 }
 
 /// The path from rest, recorded ([`Recorder`]) or resumed from a state of a
-/// recorded one: with [`fast_settings`], and if that neither converges nor
-/// finds the valve flail, again from rest with [`settings`] (recording
-/// that path instead; a
+/// recorded one: with [`fast_settings`], and if that does not converge,
+/// again from rest with [`settings`] (recording that path instead; a
 /// resumed fast path that fails fails as the fast path from rest does, and
 /// both then take the same conservative path).
 fn from_rest(
@@ -377,9 +379,10 @@ fn from_rest_tracked(
     }
     let x0 = x.to_vec();
     let fast = from_rest_with(net, x, dp, ws, rec.as_deref_mut(), start, &fast_settings());
-    // A flail verdict is an answer too (the leaflet has no support at
-    // this pressure; the conservative path walks into the same state).
-    if fast.status.is_converged() || matches!(fast.status, Status::Flail { .. }) {
+    // Only a converged answer is taken: the fast path also ends flail
+    // where the conservative one converges (the reference valve with its
+    // leaflets refined to 40/32 links), so a flail verdict is checked too.
+    if fast.status.is_converged() {
         return (fast, true);
     }
     x.copy_from_slice(&x0);
