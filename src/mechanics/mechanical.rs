@@ -164,7 +164,7 @@ fn settings() -> NewtonSettings {
 /// iterations, is the price of the average). Growing the cap after full capped steps was
 /// tried too, and made isolated lengths land on another branch (2 of
 /// 4 000 on regurgitation-pl): the cap stays 0.5 mm. Isogeometric
-/// leaflets do not use it ([`from_rest_tracked`]).
+/// leaflets do not use it ([`from_rest`]).
 fn fast_settings() -> NewtonSettings {
     NewtonSettings { chord_below_cap: 0.5, ..chord_near_solution(settings()) }
 }
@@ -342,28 +342,17 @@ fn accept(net: &Network, x: &[Vec2], iters: usize, res: Real, method: &'static s
 /// clearance at rest up to the gap, while the pressure is raised (at zero
 /// pressure the separated leaflets would hang on zero-stiffness modes).
 pub fn solve_from_rest(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace) -> SolveReport {
-    from_rest(net, x, dp, ws, None, None)
+    from_rest(net, x, dp, ws, None, None).0
 }
 
 /// The path from rest, recorded ([`Recorder`]) or resumed from a state of a
 /// recorded one: with [`fast_settings`], and if that does not converge,
 /// again from rest with [`settings`] (recording that path instead; a
 /// resumed fast path that fails fails as the fast path from rest does, and
-/// both then take the same conservative path).
+/// both then take the same conservative path). Also returns whether the
+/// answer is the first attempt's (a recorded path can only be resumed if
+/// it is, [`BasePath::fast`]).
 fn from_rest(
-    net: &Network,
-    x: &mut [Vec2],
-    dp: Real,
-    ws: &mut Workspace,
-    rec: Option<&mut Recorder>,
-    start: Option<MarchState>,
-) -> SolveReport {
-    from_rest_tracked(net, x, dp, ws, rec, start).0
-}
-
-/// [`from_rest`], and whether its answer is the fast path's (a recorded
-/// path can only be resumed if it is, [`BasePath::fast`]).
-fn from_rest_tracked(
     net: &Network,
     x: &mut [Vec2],
     dp: Real,
@@ -595,7 +584,7 @@ impl BasePath {
         let n = net.names.len();
         let mut rec = Recorder::new(n);
         let mut x = net.ref_pos.clone();
-        let (report, fast) = from_rest_tracked(net, &mut x, dp, ws, Some(&mut rec), None);
+        let (report, fast) = from_rest(net, &mut x, dp, ws, Some(&mut rec), None);
         if rec.checkpoints.is_empty() {
             // Flail by topology: no path, only the start.
             rec.checkpoints.push(Checkpoint {
@@ -708,7 +697,7 @@ pub fn solve_from_base(net: &Network, base: &BasePath, x: &mut [Vec2], dp: Real,
     };
     // The contact clearance that selects the path is measured at rest.
     x.copy_from_slice(&net.ref_pos);
-    from_rest(net, x, dp, ws, None, Some(start))
+    from_rest(net, x, dp, ws, None, Some(start)).0
 }
 
 /// The smallest distance at `x` from a leaflet node (hinge excluded) to a

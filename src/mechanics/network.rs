@@ -345,6 +345,23 @@ impl Workspace {
         }
     }
 
+    /// [`Workspace::factor`] after the regularisation of the Newton matrix:
+    /// rows without stiffness (a node whose segments are all slack, an
+    /// inner node of a slack chorda) get a tiny diagonal, 1e-12 of the
+    /// largest, so that their step is zero when their force is zero.
+    pub fn factor_regularised(&mut self) -> bool {
+        let n = self.r.len();
+        let mut scale: Real = 0.0;
+        for i in 0..n {
+            scale = scale.max(self.jac[(i, i)].abs());
+        }
+        let eps = 1e-12 * scale.max(1e-12);
+        for i in 0..n {
+            self.jac[(i, i)] -= eps;
+        }
+        self.factor()
+    }
+
     /// Declares `jac` dense for the next [`Workspace::factor`].
     pub fn forget_profile(&mut self) {
         let n = self.r.len();

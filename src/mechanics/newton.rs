@@ -140,18 +140,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             chords += 1;
         } else {
             chords = 0;
-            // Regularise: rows without stiffness (a node whose segments are
-            // all slack) get a tiny diagonal, so that their step is zero
-            // when their force is zero.
-            let mut scale: Real = 0.0;
-            for i in 0..n {
-                scale = scale.max(ws.jac[(i, i)].abs());
-            }
-            let eps = 1e-12 * scale.max(1e-12);
-            for i in 0..n {
-                ws.jac[(i, i)] -= eps;
-            }
-            if !ws.factor() {
+            if !ws.factor_regularised() {
                 return NewtonReport { status: NewtonStatus::Singular, iterations: it, residual_n: res };
             }
         }

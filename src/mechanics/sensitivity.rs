@@ -132,17 +132,8 @@ pub fn rest_lengths(
         return Err(SensitivityError::NotConverged(res));
     }
     let n = net.n_unknowns();
-    // The regularisation of Newton's matrix: a node without stiffness (an
-    // inner node of a slack chorda) does not move.
-    let mut scale: Real = 0.0;
-    for i in 0..n {
-        scale = scale.max(ws.jac[(i, i)].abs());
-    }
-    let eps = 1e-12 * scale.max(1e-12);
-    for i in 0..n {
-        ws.jac[(i, i)] -= eps;
-    }
-    if !ws.factor() {
+    // Newton's matrix, regularised as Newton does it.
+    if !ws.factor_regularised() {
         return Err(SensitivityError::Singular);
     }
     let nseg = net.segments.len();
