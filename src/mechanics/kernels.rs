@@ -61,6 +61,7 @@ pub fn bending_force(xa: Vec2, xi: Vec2, xb: Vec2, kb: Real, phi0: Real) -> [Vec
 /// Rotational spring at joint `xi` between links (xa→xi) and (xi→xb):
 /// energy kb (phi - phi0)² / 2, phi the signed turning angle (model.md,
 /// "Bending"). Returns the forces on (a, i, b) and their derivatives.
+#[inline(always)]
 pub fn bending(xa: Vec2, xi: Vec2, xb: Vec2, kb: Real, phi0: Real) -> ([Vec2; 3], [[Matrix2<Real>; 3]; 3]) {
     let u = xi - xa;
     let v = xb - xi;
@@ -88,6 +89,7 @@ pub fn bending(xa: Vec2, xi: Vec2, xb: Vec2, kb: Real, phi0: Real) -> ([Vec2; 3]
 /// p, and its opposite is shared by a and b as (1 - s, s). Returns `None`
 /// when not in contact; otherwise the forces on (p, a, b) and, if asked,
 /// their derivatives.
+#[inline(always)]
 pub fn contact(p: Vec2, a: Vec2, b: Vec2, gap: Real, kc: Real, jacobian: bool) -> Option<Element3> {
     let e = b - a;
     let ee = e.norm_squared();
