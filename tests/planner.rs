@@ -8,6 +8,17 @@ use common::*;
 use serde_json::Value;
 use std::path::Path;
 
+/// The narrowest of a plan's per-neochord length windows, mm (JSON
+/// `length_windows_mm`).
+fn narrowest_window(p: &Value) -> f64 {
+    p["length_windows_mm"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w[1].as_f64().unwrap() - w[0].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min)
+}
+
 fn json_of(args: &[&str]) -> (Option<i32>, Value) {
     let o = run(args);
     let v = serde_json::from_slice(&o.stdout).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&o.stderr)));
@@ -262,14 +273,6 @@ fn tie_groups_windows_and_folding() {
     std::fs::write(&case, text).unwrap();
     let (_, v) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--samples", "200"]);
     let plans = v["plans"].as_array().unwrap();
-    let width = |p: &Value| {
-        p["length_windows_mm"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|w| w[1].as_f64().unwrap() - w[0].as_f64().unwrap())
-            .fold(f64::INFINITY, f64::min)
-    };
     let mut groups = 0;
     for g in 1..=plans.len() {
         let members: Vec<&Value> = plans.iter().filter(|p| p["tie_group"] == g).collect();
@@ -278,10 +281,10 @@ fn tie_groups_windows_and_folding() {
         }
         groups += 1;
         let first = members[0];
-        if !first["neochordae"].as_array().unwrap().is_empty() && width(first) < 0.05 {
+        if !first["neochordae"].as_array().unwrap().is_empty() && narrowest_window(first) < 0.05 {
             for m in &members[1..] {
                 assert!(
-                    width(m) < 0.05
+                    narrowest_window(m) < 0.05
                         || m["neochordae"].as_array().unwrap().len() > first["neochordae"].as_array().unwrap().len(),
                     "group {g}: {first} before {m}"
                 );
@@ -630,14 +633,6 @@ fn a_short_table_is_the_head_of_a_long_one() {
     // The group of the third plan has more members than the short table
     // shows, so its windows decided which of them are shown.
     assert_eq!(l[3]["tie_group"], l[2]["tie_group"]);
-    let narrowest = |p: &Value| {
-        p["length_windows_mm"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|w| w[1].as_f64().unwrap() - w[0].as_f64().unwrap())
-            .fold(f64::INFINITY, f64::min)
-    };
     for p in l {
         if p["feasible"] == true {
             let n = p["neochordae"].as_array().unwrap().len();
@@ -651,7 +646,7 @@ fn a_short_table_is_the_head_of_a_long_one() {
             && w[0]["neochordae"].as_array().unwrap().len() == w[1]["neochordae"].as_array().unwrap().len()
             && w[0]["cut"].as_array().unwrap().len() == w[1]["cut"].as_array().unwrap().len();
         if same {
-            assert!(narrowest(&w[0]) >= narrowest(&w[1]), "window order: {} then {}", w[0], w[1]);
+            assert!(narrowest_window(&w[0]) >= narrowest_window(&w[1]), "window order: {} then {}", w[0], w[1]);
         }
     }
 }
