@@ -67,10 +67,11 @@ proptest! {
     #![proptest_config(seeded(40))]
 
     /// Stretching, bending, the follower load and its load stiffness, on a
-    /// curved rational reference moved to a random configuration.
+    /// curved rational reference moved to a random configuration, at every
+    /// degree a rod can have (each has its own monomorphised kernel).
     #[test]
     fn rod_jacobian_matches_central_differences(
-        p in 2usize..=4,
+        p in 2usize..=10,
         ne in 1usize..=4,
         d in proptest::collection::vec((-0.6..0.6f64, -0.6..0.6f64), 12),
         follower in -0.05..0.05f64,
@@ -86,7 +87,7 @@ proptest! {
     /// A rigid motion of the reference carries no strain: zero residual and
     /// zero energy (the strain measures are objective).
     #[test]
-    fn rigid_motions_are_stress_free(angle in -3.0..3.0f64, tx in -5.0..5.0f64, ty in -5.0..5.0f64, p in 2usize..=4) {
+    fn rigid_motions_are_stress_free(angle in -3.0..3.0f64, tx in -5.0..5.0f64, ty in -5.0..5.0f64, p in 2usize..=10) {
         let rod = arc_rod(p, 3);
         let (s, c) = angle.sin_cos();
         let x: Vec<Vec2> = rod.reference().iter().map(|q| Vec2::new(c * q.x - s * q.y + tx, s * q.x + c * q.y + ty)).collect();

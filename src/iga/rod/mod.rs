@@ -334,14 +334,20 @@ impl Rod {
         k: Option<&mut [Real]>,
     ) {
         // Monomorphised on the number of functions per element, so that the
-        // small loops unroll (the leaflet's degrees 2 to 6).
+        // small loops unroll: every degree a rod can have (2 to MAX_DEGREE,
+        // checked by Rod::new and the knot vectors).
+        const _: () = assert!(crate::iga::MAX_DEGREE == 10);
         match self.degree() + 1 {
             3 => self.element_w::<3>(e, q, follower, stiffness, r, k),
             4 => self.element_w::<4>(e, q, follower, stiffness, r, k),
             5 => self.element_w::<5>(e, q, follower, stiffness, r, k),
             6 => self.element_w::<6>(e, q, follower, stiffness, r, k),
             7 => self.element_w::<7>(e, q, follower, stiffness, r, k),
-            _ => self.element_dyn(e, q, follower, stiffness, r, k),
+            8 => self.element_w::<8>(e, q, follower, stiffness, r, k),
+            9 => self.element_w::<9>(e, q, follower, stiffness, r, k),
+            10 => self.element_w::<10>(e, q, follower, stiffness, r, k),
+            11 => self.element_w::<11>(e, q, follower, stiffness, r, k),
+            w => unreachable!("a rod's degree is 2..=MAX_DEGREE (Rod::new, KnotVector::new), not {}", w - 1),
         }
     }
 
@@ -445,105 +451,6 @@ impl Rod {
                         row[2 * j + 1] = ke[i][j][ci][1];
                     }
                 }
-            }
-        }
-    }
-
-    /// [`Rod::element_into_scaled`] for any degree.
-    fn element_dyn(
-        &self,
-        e: usize,
-        q: &[Vec2],
-        follower: Real,
-        stiffness: Real,
-        r: &mut [Real],
-        k: Option<&mut [Real]>,
-    ) {
-        let w = self.degree() + 1;
-        let n = 2 * w;
-        let el = &self.elements[e];
-        r[..n].iter_mut().for_each(|v| *v = 0.0);
-        // The element matrix accumulates in a fixed-size local array (the
-        // degree is at most MAX_DEGREE), copied out once.
-        const M: usize = 2 * (crate::iga::MAX_DEGREE + 1);
-        let want_k = k.is_some();
-        if !want_k {
-            for qi in el.quad.clone() {
-                let t = &self.table[3 * w * qi..3 * w * (qi + 1)];
-                let (r0, r1, r2) = (&t[..w], &t[w..2 * w], &t[2 * w..]);
-                let (a, b) = self.ab(q, el.first, qi, w);
-                let wq = self.quad[qi].weight;
-                let pe = point_energy(&self.quad[qi].rf, a, b, false);
-                let fq = follower * wq;
-                let wq = wq * stiffness;
-                for i in 0..w {
-                    r[2 * i] -= wq * (r1[i] * pe.grad[0] + r2[i] * pe.grad[2]) + fq * r0[i] * a[1];
-                    r[2 * i + 1] -= wq * (r1[i] * pe.grad[1] + r2[i] * pe.grad[3]) - fq * r0[i] * a[0];
-                }
-            }
-            return;
-        }
-        let mut ke = [[0.0; M]; M];
-        for qi in el.quad.clone() {
-            let t = &self.table[3 * w * qi..3 * w * (qi + 1)];
-            let (r0, r1, r2) = (&t[..w], &t[w..2 * w], &t[2 * w..]);
-            let (a, b) = self.ab(q, el.first, qi, w);
-            let wq = self.quad[qi].weight;
-            let pe = point_energy(&self.quad[qi].rf, a, b, want_k);
-            // Internal force: -∂U/∂q_i = -(R_i' f_a + R_i'' f_b); follower
-            // load: +q R_i perp(a), perp(a) = (-a_y, a_x) = |a| n.
-            let fq = follower * wq;
-            let wq = wq * stiffness;
-            for i in 0..w {
-                r[2 * i] -= wq * (r1[i] * pe.grad[0] + r2[i] * pe.grad[2]) + fq * r0[i] * a[1];
-                r[2 * i + 1] -= wq * (r1[i] * pe.grad[1] + r2[i] * pe.grad[3]) - fq * r0[i] * a[0];
-            }
-            if want_k {
-                let h = &pe.hess;
-                // The internal part is Bᵀ H B with B the rows (R', R'')
-                // per coordinate: T_j = H B_j (4 x 2) once per j, then the
-                // 2 x 2 block (i, j) = R_i' T_j[0..2] + R_i'' T_j[2..4],
-                // for j >= i only (H is symmetric), mirrored.
-                let mut tj = [[0.0; 8]; crate::iga::MAX_DEGREE + 1];
-                for j in 0..w {
-                    for rr in 0..4 {
-                        for cj in 0..2 {
-                            tj[j][2 * rr + cj] = wq * (r1[j] * h[(rr, cj)] + r2[j] * h[(rr, 2 + cj)]);
-                        }
-                    }
-                }
-                for i in 0..w {
-                    let (a1, a2) = (r1[i], r2[i]);
-                    for j in i..w {
-                        let t = &tj[j];
-                        let v00 = a1 * t[0] + a2 * t[4];
-                        let v01 = a1 * t[1] + a2 * t[5];
-                        let v10 = a1 * t[2] + a2 * t[6];
-                        let v11 = a1 * t[3] + a2 * t[7];
-                        ke[2 * i][2 * j] -= v00;
-                        ke[2 * i][2 * j + 1] -= v01;
-                        ke[2 * i + 1][2 * j] -= v10;
-                        ke[2 * i + 1][2 * j + 1] -= v11;
-                        if j > i {
-                            ke[2 * j][2 * i] -= v00;
-                            ke[2 * j + 1][2 * i] -= v01;
-                            ke[2 * j][2 * i + 1] -= v10;
-                            ke[2 * j + 1][2 * i + 1] -= v11;
-                        }
-                    }
-                    // d(q R_i perp(a))/dq_j = q R_i R_j' [[0, -1], [1, 0]].
-                    let fi = fq * r0[i];
-                    for j in 0..w {
-                        let s = fi * r1[j];
-                        ke[2 * i][2 * j + 1] -= s;
-                        ke[2 * i + 1][2 * j] += s;
-                    }
-                }
-            }
-        }
-        if let Some(k) = k {
-            for (i, row) in ke.iter().enumerate().take(n) {
-                k[i * n..(i + 1) * n].copy_from_slice(&row[..n]);
             }
         }
     }
