@@ -32,32 +32,66 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// A name and a seed, hashed once: the part of a key that does not change
+/// from one sample to the next (the Monte Carlo draws the same names for
+/// every sample, so it hashes each of them once).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Key {
+    seed_word: u64,
+    name_word: u64,
+    name_seed_word: u64,
+}
+
+impl Key {
+    /// The key of `name` under `seed`.
+    pub fn new(seed: u64, name: &str) -> Self {
+        let h = fnv1a(name);
+        Key { seed_word: mix(seed), name_word: h, name_seed_word: mix(h ^ seed.rotate_left(17)) }
+    }
+
+    /// The random stream of this key at sample `index`.
+    pub fn stream(&self, index: u64) -> ChaCha8Rng {
+        let words = [self.seed_word, mix(index ^ 0x5151_5151_5151_5151), self.name_word, self.name_seed_word];
+        let mut key = [0u8; 32];
+        for (k, w) in words.iter().enumerate() {
+            key[8 * k..8 * k + 8].copy_from_slice(&w.to_le_bytes());
+        }
+        ChaCha8Rng::from_seed(key)
+    }
+
+    /// A standard normal draw at sample `index`.
+    pub fn normal(&self, index: u64) -> Real {
+        StandardNormal.sample(&mut self.stream(index))
+    }
+
+    /// A standard normal draw at sample `index` truncated to [-limit,
+    /// limit] (by rejection, so the kept draws keep the normal's shape).
+    pub fn truncated_normal(&self, index: u64, limit: Real) -> Real {
+        let mut rng = self.stream(index);
+        for _ in 0..1000 {
+            let z: Real = StandardNormal.sample(&mut rng);
+            if z.abs() <= limit {
+                return z;
+            }
+        }
+        0.0
+    }
+}
+
 /// The random stream of one key.
 pub fn stream(seed: u64, index: u64, name: &str) -> ChaCha8Rng {
-    let words = [mix(seed), mix(index ^ 0x5151_5151_5151_5151), fnv1a(name), mix(fnv1a(name) ^ seed.rotate_left(17))];
-    let mut key = [0u8; 32];
-    for (k, w) in words.iter().enumerate() {
-        key[8 * k..8 * k + 8].copy_from_slice(&w.to_le_bytes());
-    }
-    ChaCha8Rng::from_seed(key)
+    Key::new(seed, name).stream(index)
 }
 
 /// A standard normal draw for the key (seed, index, name).
 pub fn normal(seed: u64, index: u64, name: &str) -> Real {
-    StandardNormal.sample(&mut stream(seed, index, name))
+    Key::new(seed, name).normal(index)
 }
 
 /// A standard normal draw truncated to [-limit, limit] (by rejection, so
 /// the kept draws keep the normal's shape).
 pub fn truncated_normal(seed: u64, index: u64, name: &str, limit: Real) -> Real {
-    let mut rng = stream(seed, index, name);
-    for _ in 0..1000 {
-        let z: Real = StandardNormal.sample(&mut rng);
-        if z.abs() <= limit {
-            return z;
-        }
-    }
-    0.0
+    Key::new(seed, name).truncated_normal(index, limit)
 }
 
 /// The parameters (mu, sigma) of the lognormal with mean `m` and standard

@@ -18,7 +18,8 @@
 //!
 //! Every draw is keyed by (seed, sample index, name) ([`super::rng`]).
 
-use super::rng::{lognormal_at, normal, truncated_normal};
+use super::rng::{Key, lognormal_at};
+use rayon::prelude::*;
 use crate::case::{Case, ChordaKind, TissueLimits, Uncertainty};
 use crate::mechanics::network::Network;
 use crate::tissue::table1::{E1, E1_SD, E2, E2_SD, EP, EP_SD};
@@ -109,12 +110,20 @@ impl Draws {
             .iter()
             .map(|c| if c.kind == ChordaKind::Neochord { c.critical_n } else { native_critical(case, c, limits) })
             .collect();
-        let samples = (0..u.samples as u64).map(|i| draw_native(case, u, limits, i)).collect();
+        // Every name is hashed once, and the samples are drawn in parallel
+        // (each is a function of its index alone: the same draws as one
+        // thread gives).
+        let keys = Keys::new(case, u.seed);
+        let neo: Vec<Key> = (1..=CACHED_NEOCHORDAE).map(|k| Key::new(u.seed, &neochord_key(k))).collect();
+        let samples =
+            (0..u.samples).into_par_iter().with_min_len(64).map(|i| draw_keyed(case, u, limits, &keys, i as u64)).collect();
         let length_errors = (0..u.samples)
+            .into_par_iter()
+            .with_min_len(64)
             .map(|i| {
                 let mut e = [0.0; CACHED_NEOCHORDAE];
-                for (k, v) in e.iter_mut().enumerate() {
-                    *v = draw_length_error(u, i, k + 1);
+                for (v, key) in e.iter_mut().zip(&neo) {
+                    *v = length_error_keyed(u, key, i);
                 }
                 e
             })
@@ -157,10 +166,47 @@ impl Draws {
 /// The length error of neochord `k` (1-based) in sample `i`, mm: N(0,
 /// length_sd_mm) truncated at +/- [`LENGTH_TRUNCATION_SD`] SDs.
 pub fn draw_length_error(u: &Uncertainty, i: usize, k: usize) -> Real {
+    length_error_keyed(u, &Key::new(u.seed, &neochord_key(k)), i)
+}
+
+fn length_error_keyed(u: &Uncertainty, key: &Key, i: usize) -> Real {
     if u.length_sd_mm <= 0.0 {
         return 0.0;
     }
-    u.length_sd_mm * truncated_normal(u.seed, i as u64, &neochord_key(k), LENGTH_TRUNCATION_SD)
+    u.length_sd_mm * key.truncated_normal(i as u64, LENGTH_TRUNCATION_SD)
+}
+
+/// The keys of everything a native sample draws, hashed once per case.
+struct Keys {
+    /// Per case chorda: its table1, stiffness, E* and dL* keys.
+    chordae: Vec<[Key; 4]>,
+    /// Per papillary tip: its x and y keys.
+    papillary: Vec<[Key; 2]>,
+    leaflet: Key,
+    pressure: Key,
+}
+
+impl Keys {
+    fn new(case: &Case, seed: u64) -> Self {
+        let k = |name: String| Key::new(seed, &name);
+        Keys {
+            chordae: case
+                .chordae
+                .iter()
+                .map(|c| {
+                    [
+                        k(format!("{}/table1", c.name)),
+                        k(format!("{}/stiffness", c.name)),
+                        k(format!("{}/E*", c.name)),
+                        k(format!("{}/dL*", c.name)),
+                    ]
+                })
+                .collect(),
+            papillary: case.papillary.iter().map(|p| [k(format!("{}/x", p.name)), k(format!("{}/y", p.name))]).collect(),
+            leaflet: Key::new(seed, "leaflet/modulus"),
+            pressure: Key::new(seed, "pressure/peak"),
+        }
+    }
 }
 
 fn native_critical(case: &Case, c: &crate::case::Chorda, limits: TissueLimits) -> Real {
@@ -170,10 +216,13 @@ fn native_critical(case: &Case, c: &crate::case::Chorda, limits: TissueLimits) -
 
 /// What sample `i` draws for the native valve of `case`.
 pub fn draw_native(case: &Case, u: &Uncertainty, limits: TissueLimits, i: u64) -> NativeDraw {
-    let seed = u.seed;
+    draw_keyed(case, u, limits, &Keys::new(case, u.seed), i)
+}
+
+fn draw_keyed(case: &Case, u: &Uncertainty, limits: TissueLimits, keys: &Keys, i: u64) -> NativeDraw {
     let mut laws = Vec::with_capacity(case.chordae.len());
     let mut critical_n = Vec::with_capacity(case.chordae.len());
-    for c in &case.chordae {
+    for (c, [table1, stiffness, e_star, dl_star]) in case.chordae.iter().zip(&keys.chordae) {
         if c.kind == ChordaKind::Neochord {
             // A neochord given in the case: the suture is not sampled.
             laws.push(None);
@@ -183,15 +232,14 @@ pub fn draw_native(case: &Case, u: &Uncertainty, limits: TissueLimits, i: u64) -
         let law = c.segments.first().map(|s| s.law);
         let sampled = match law {
             Some(SegmentLaw::Table1) if u.table1 => {
-                let z = normal(seed, i, &format!("{}/table1", c.name));
-                Some(SegmentLaw::Tabulated { tangent: table1_column(z) })
+                Some(SegmentLaw::Tabulated { tangent: table1_column(table1.normal(i)) })
             }
             Some(SegmentLaw::Linear { c: k }) if u.linear_cv > 0.0 => {
-                let f = lognormal_at(1.0, u.linear_cv, normal(seed, i, &format!("{}/stiffness", c.name)));
+                let f = lognormal_at(1.0, u.linear_cv, stiffness.normal(i));
                 Some(SegmentLaw::Linear { c: k * f })
             }
             Some(SegmentLaw::FiveElement(p)) if u.linear_cv > 0.0 => {
-                let f = lognormal_at(1.0, u.linear_cv, normal(seed, i, &format!("{}/stiffness", c.name)));
+                let f = lognormal_at(1.0, u.linear_cv, stiffness.normal(i));
                 Some(SegmentLaw::Linear { c: p.instantaneous() * f })
             }
             _ => None,
@@ -199,31 +247,25 @@ pub fn draw_native(case: &Case, u: &Uncertainty, limits: TissueLimits, i: u64) -
         laws.push(sampled);
         let state = limit_state(c.tissue, limits);
         critical_n.push(if u.table2 {
-            let ze = normal(seed, i, &format!("{}/E*", c.name));
-            let zl = normal(seed, i, &format!("{}/dL*", c.name));
-            critical_at(c.cross_section_mm2, state, ze, zl)
+            critical_at(c.cross_section_mm2, state, e_star.normal(i), dl_star.normal(i))
         } else {
             critical_force(c.cross_section_mm2, state)
         });
     }
-    let papillary_offset = case
+    let papillary_offset = keys
         .papillary
         .iter()
-        .map(|p| {
+        .map(|[kx, ky]| {
             if u.papillary_sd_mm > 0.0 {
-                Vec2::new(
-                    u.papillary_sd_mm * normal(seed, i, &format!("{}/x", p.name)),
-                    u.papillary_sd_mm * normal(seed, i, &format!("{}/y", p.name)),
-                )
+                Vec2::new(u.papillary_sd_mm * kx.normal(i), u.papillary_sd_mm * ky.normal(i))
             } else {
                 Vec2::zeros()
             }
         })
         .collect();
-    let leaflet_factor =
-        if u.leaflet_cv > 0.0 { lognormal_at(1.0, u.leaflet_cv, normal(seed, i, "leaflet/modulus")) } else { 1.0 };
+    let leaflet_factor = if u.leaflet_cv > 0.0 { lognormal_at(1.0, u.leaflet_cv, keys.leaflet.normal(i)) } else { 1.0 };
     let pressure_factor =
-        if u.pressure_cv > 0.0 { lognormal_at(1.0, u.pressure_cv, normal(seed, i, "pressure/peak")) } else { 1.0 };
+        if u.pressure_cv > 0.0 { lognormal_at(1.0, u.pressure_cv, keys.pressure.normal(i)) } else { 1.0 };
     NativeDraw { laws, critical_n, papillary_offset, leaflet_factor, pressure_factor }
 }
 
@@ -360,6 +402,48 @@ impl Nominal {
         }
         for (k, &g) in net.papillary_nodes.iter().enumerate() {
             x[g as usize] = self.papillary[k];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::montecarlo::rng::{normal, truncated_normal};
+
+    /// The parallel, pre-hashed draws are the draws of the keys by name,
+    /// sample by sample.
+    #[test]
+    fn draws_are_the_named_keys_of_each_sample() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/intact.toml");
+        let case = crate::case::load(&path).unwrap();
+        let u = Uncertainty { samples: 300, seed: 11, leaflet_cv: 0.2, pressure_cv: 0.1, ..case.uncertainty.clone() };
+        let d = Draws::new(&case, &u, TissueLimits::AsCase);
+        for i in [0usize, 1, 63, 64, 65, 299] {
+            let s = &d.samples[i];
+            for (c, ch) in case.chordae.iter().enumerate() {
+                if ch.kind == ChordaKind::Neochord {
+                    continue;
+                }
+                let ze = normal(u.seed, i as u64, &format!("{}/E*", ch.name));
+                let zl = normal(u.seed, i as u64, &format!("{}/dL*", ch.name));
+                let state = limit_state(ch.tissue, TissueLimits::AsCase);
+                assert_eq!(s.critical_n[c], critical_at(ch.cross_section_mm2, state, ze, zl));
+            }
+            for (k, p) in case.papillary.iter().enumerate() {
+                let x = u.papillary_sd_mm * normal(u.seed, i as u64, &format!("{}/x", p.name));
+                let y = u.papillary_sd_mm * normal(u.seed, i as u64, &format!("{}/y", p.name));
+                assert_eq!(s.papillary_offset[k], Vec2::new(x, y));
+            }
+            let lf = lognormal_at(1.0, u.leaflet_cv, normal(u.seed, i as u64, "leaflet/modulus"));
+            assert_eq!(s.leaflet_factor, lf);
+            let pf = lognormal_at(1.0, u.pressure_cv, normal(u.seed, i as u64, "pressure/peak"));
+            assert_eq!(s.pressure_factor, pf);
+            // Cached and drawn on demand (k > CACHED_NEOCHORDAE) alike.
+            for k in 1..=CACHED_NEOCHORDAE + 2 {
+                let e = u.length_sd_mm * truncated_normal(u.seed, i as u64, &neochord_key(k), LENGTH_TRUNCATION_SD);
+                assert_eq!(d.length_error(i, k), e);
+            }
         }
     }
 }
