@@ -280,6 +280,13 @@ pub struct Workspace {
     boxes: Vec<[Real; 4]>,
     /// Scratch of the crossing test of a step ([`super::newton::crosses_in`]).
     pub(super) cross: super::newton::CrossScratch,
+    /// A lower bound, at the positions of the last [`Network::assemble`],
+    /// on the distance from every leaflet node but the hinges to every link
+    /// of the other leaflet (link chain with contact; infinite otherwise):
+    /// the gap, or the least distance of a pair in contact. A step that
+    /// moves no node by more than half of it cannot make the leaflets cross
+    /// ([`super::newton::crosses_in`]), which then need not be tested.
+    pub(super) clearance: Real,
 }
 
 impl Workspace {
@@ -299,6 +306,7 @@ impl Workspace {
             iga: net.iga.as_deref().map(IgaScratch::new),
             boxes: Vec::new(),
             cross: Default::default(),
+            clearance: Real::INFINITY,
         }
     }
 
@@ -830,6 +838,7 @@ impl Network {
         }
         if let Some(c) = &self.contact {
             let reach = c.gap * (1.0 + 1e-9);
+            let mut clearance = c.gap;
             for side in 0..2 {
                 let nodes = &c.chains[side];
                 let other = &c.chains[1 - side];
@@ -861,7 +870,17 @@ impl Network {
                         }
                         let (a, b) = (w[0] as usize, w[1] as usize);
                         let (xa, xb) = (x[a], x[b]);
-                        if let Some((f, k)) = kernels::contact(xp, xa, xb, c.gap, c.kc, asm.jac.is_some()) {
+                        let Some((f, k)) = kernels::contact(xp, xa, xb, c.gap, c.kc, asm.jac.is_some()) else {
+                            // Out of contact, or exactly on the link (d = 0,
+                            // no normal): the latter leaves no clearance.
+                            if super::results::point_segment_distance(xp, xa, xb) == 0.0 {
+                                clearance = 0.0;
+                            }
+                            continue;
+                        };
+                        {
+                            // |f_p| = k_c (g - d).
+                            clearance = clearance.min(c.gap - f[0].norm() / c.kc);
                             let ids = [p, a, b];
                             for n in 0..3 {
                                 asm.force(ids[n], f[n]);
@@ -875,6 +894,9 @@ impl Network {
                     }
                 }
             }
+            ws.clearance = clearance;
+        } else {
+            ws.clearance = Real::INFINITY;
         }
         if let (Some(lf), Some(scratch)) = (self.iga.as_deref(), ws.iga.as_mut()) {
             lf.assemble(x, dp, &mut asm, scratch);

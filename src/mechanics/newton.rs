@@ -108,6 +108,8 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
     observe(x);
     let mut res = net.assemble(x, dp, true, ws);
     ws.slack_band = false;
+    // The clearance of the leaflets at x (Workspace::clearance).
+    let mut clear_x = ws.clearance;
     if n == 0 {
         return NewtonReport { status: NewtonStatus::Converged, iterations: 0, residual_n: 0.0 };
     }
@@ -188,14 +190,18 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             let r_trial = net.assemble(&trial, dp, with_jac, ws);
             ws.slack_band = false;
             ws.trial = trial;
+            let clear_trial = ws.clearance;
+            // No node moves farther than this.
+            let moved = f * big;
             let phi = ws.r.norm_squared();
             if r_trial.is_finite()
                 && phi <= phi0 * (1.0 - 2e-4 * alpha * cap)
-                && !crosses_in(net, x, &ws.trial, &mut ws.cross)
+                && !crosses_within(net, x, &ws.trial, &mut ws.cross, clear_x, moved)
             {
                 accepted = true;
                 jac_ready = with_jac;
                 res = r_trial;
+                clear_x = clear_trial;
                 break;
             }
             // A capped step along a zero-stiffness mode, e.g. a leaflet
@@ -206,11 +212,12 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                 && cap < 1.0
                 && r_trial.is_finite()
                 && phi <= phi0 * (1.0 + 1e-9)
-                && !crosses_in(net, x, &ws.trial, &mut ws.cross)
+                && !crosses_within(net, x, &ws.trial, &mut ws.cross, clear_x, moved)
             {
                 accepted = true;
                 jac_ready = with_jac;
                 res = r_trial;
+                clear_x = clear_trial;
                 break;
             }
             alpha *= 0.5;
@@ -233,6 +240,8 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                 }
                 net.sync(&mut ws.trial);
                 full_ok = !crosses_in(net, x, &ws.trial, &mut ws.cross);
+                // Not assembled there.
+                clear_x = 0.0;
             }
             if !full_ok {
                 let r = net.assemble(x, dp, false, ws);
@@ -251,6 +260,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             ws.slack_band = band_next;
             res = net.assemble(x, dp, true, ws);
             ws.slack_band = false;
+            clear_x = ws.clearance;
         }
     }
 }
@@ -274,6 +284,38 @@ pub fn crosses(net: &Network, x0: &[Vec2], x1: &[Vec2]) -> bool {
 pub struct CrossScratch {
     p0: [Vec<Vec2>; 2],
     p1: [Vec<Vec2>; 2],
+}
+
+/// [`crosses_in`] for a step that moves no node by more than `moved` mm
+/// from `x0`, where the leaflets' clearance is `clearance` mm
+/// ([`Network::assemble`]'s lower bound on the distance of every node but
+/// the hinges to the other leaflet's links): when the clearance, and the
+/// distance of each hinge to the other leaflet, exceed twice the largest
+/// move, no node's path can reach a link, and no two links can come to
+/// intersect (their distance, attained at an end of one of them, changes by
+/// at most twice the largest move), so the test is skipped.
+pub fn crosses_within(
+    net: &Network,
+    x0: &[Vec2],
+    x1: &[Vec2],
+    cs: &mut CrossScratch,
+    clearance: Real,
+    moved: Real,
+) -> bool {
+    let margin = 2.0 * moved * (1.0 + 1e-9) + 1e-12;
+    if net.iga.is_none()
+        && let Some(c) = &net.contact
+        && clearance > margin
+        && (0..2).all(|side| {
+            let h = x0[c.chains[side][0] as usize];
+            c.chains[1 - side]
+                .windows(2)
+                .all(|w| super::results::point_segment_distance(h, x0[w[0] as usize], x0[w[1] as usize]) > margin)
+        })
+    {
+        return false;
+    }
+    crosses_in(net, x0, x1, cs)
 }
 
 /// [`crosses`] with its scratch.
@@ -544,6 +586,65 @@ pub fn pseudo_transient(
         res = net.assemble(x, dp, true, ws);
         if stop(x) {
             return NewtonReport { status: NewtonStatus::MaxIterations, iterations: it, residual_n: res };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mechanics::network::{Mode, Workspace};
+    use proptest::prelude::*;
+
+    fn closed_valve() -> (Network, Vec<Vec2>) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/intact.toml");
+        let case = crate::case::load(&path).unwrap();
+        let net = Network::build(&case, Mode::Mechanical);
+        let mut x = net.ref_pos.clone();
+        let dp = case.pressure.peak_mmhg * crate::MMHG_TO_N_PER_MM2;
+        let mut ws = Workspace::new(&net);
+        assert!(super::super::mechanical::solve_from_rest(&net, &mut x, dp, &mut ws).status.is_converged());
+        (net, x)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+        /// Skipping the crossing test by the clearance never hides a
+        /// crossing: wherever crosses_within skips, crosses_in finds none.
+        /// Steps from the closed valve (free edges in contact) and from a
+        /// perturbed one, in random directions and sizes from 1e-4 to 2 mm.
+        #[test]
+        fn the_clearance_skip_hides_no_crossing(
+            seed in 0u64..u64::MAX,
+            log_size in -4.0f64..0.3,
+            shake in 0.0f64..0.6,
+        ) {
+            let (net, x_eq) = closed_valve();
+            let mut ws = Workspace::new(&net);
+            let mut state = seed | 1;
+            let mut uniform = move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state >> 11) as Real / (1u64 << 53) as Real * 2.0 - 1.0
+            };
+            let mut x0 = x_eq.clone();
+            for &g in &net.free_nodes {
+                x0[g as usize] += Vec2::new(uniform(), uniform()) * shake;
+            }
+            net.assemble(&x0, 0.0, false, &mut ws);
+            let clearance = ws.clearance;
+            let size = 10f64.powf(log_size);
+            let mut x1 = x0.clone();
+            let mut moved: Real = 0.0;
+            for &g in &net.free_nodes {
+                let d = Vec2::new(uniform(), uniform()) * size;
+                moved = moved.max(d.norm());
+                x1[g as usize] += d;
+            }
+            let full = crosses_in(&net, &x0, &x1, &mut ws.cross);
+            let skipped = crosses_within(&net, &x0, &x1, &mut ws.cross, clearance, moved);
+            prop_assert_eq!(full, skipped, "clearance {} moved {}", clearance, moved);
         }
     }
 }
