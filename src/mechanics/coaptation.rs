@@ -93,10 +93,18 @@ pub fn capsule_interval(a: Vec2, b: Vec2, c0: Vec2, c1: Vec2, r: Real) -> Option
 /// the inner loop does not allocate once it has grown).
 pub fn coaptation_length(al: &[Vec2], pl: &[Vec2], r: Real, scratch: &mut Vec<(Real, Real)>) -> Real {
     let mut total = 0.0;
+    // Broad phase: a point within r of a PL link lies in the link's
+    // bounding box grown by r (a little more, against rounding).
+    let reach = r * (1.0 + 1e-9);
     for w in al.windows(2) {
         let (a, b) = (w[0], w[1]);
+        let (lo, hi) = (a.inf(&b), a.sup(&b));
         scratch.clear();
         for v in pl.windows(2) {
+            let (clo, chi) = (v[0].inf(&v[1]), v[0].sup(&v[1]));
+            if lo.x > chi.x + reach || hi.x < clo.x - reach || lo.y > chi.y + reach || hi.y < clo.y - reach {
+                continue;
+            }
             if let Some(iv) = capsule_interval(a, b, v[0], v[1], r) {
                 scratch.push(iv);
             }
