@@ -304,8 +304,8 @@ pub fn valve_risk(case: &Case, progress: bool) -> Result<Risk, RiskError> {
         Status::Flail { .. } => x.copy_from_slice(&net.ref_pos),
         _ => return Err(RiskError::Nominal(format!("{}: {}", rep.status.as_str(), rep.status.detail()))),
     }
-    let draws = Draws::new(case, &case.uncertainty, plan.tissue_limits);
     let neo = sampling::case_neochordae(&net, case.chordae.len());
+    let draws = Draws::caching(case, &case.uncertainty, plan.tissue_limits, neo.len());
     let nominal = Nominal::new(&net, case.chordae.len(), &neo);
     let criteria = Criteria { coaptation_min_mm: plan.coaptation_min_mm, prolapse_max_mm: plan.prolapse_max_mm };
     Ok(run(&Subject { net: &net, x: &x, dp, nominal: &nominal }, &draws, &criteria, progress))

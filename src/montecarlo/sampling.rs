@@ -19,12 +19,12 @@
 //! Every draw is keyed by (seed, sample index, name) ([`super::rng`]).
 
 use super::rng::{Key, lognormal_at};
-use rayon::prelude::*;
 use crate::case::{Case, ChordaKind, TissueLimits, Uncertainty};
 use crate::mechanics::network::Network;
 use crate::tissue::table1::{E1, E1_SD, E2, E2_SD, EP, EP_SD};
 use crate::tissue::{CrossSectionClass, SegmentLaw, TissueState, critical_force};
 use crate::{Real, Vec2};
+use rayon::prelude::*;
 
 /// Neochord length errors are truncated at this many SDs.
 pub const LENGTH_TRUNCATION_SD: Real = 3.0;
@@ -57,8 +57,12 @@ pub struct Draws {
     /// Per native chorda, the nominal F* of the row `tissue_limits`
     /// selects, N (what the sampled F* scatters around).
     pub nominal_critical_n: Vec<Real>,
-    /// Per sample, the length errors of neochordae 1..=[`CACHED_NEOCHORDAE`], mm.
+    /// Per sample, the length errors of neochordae 1..=`cached`, mm (the
+    /// rest of the array unused).
     length_errors: Vec<[Real; CACHED_NEOCHORDAE]>,
+    /// How many neochordae's length errors are cached (at most
+    /// [`CACHED_NEOCHORDAE`]).
+    cached: usize,
 }
 
 /// Neochordae whose length errors [`Draws`] draws in advance (more are
@@ -105,6 +109,15 @@ impl Draws {
     /// Draws `u.samples` samples of the native valve of `case`, with the
     /// Table 2 rows chosen by `limits`.
     pub fn new(case: &Case, u: &Uncertainty, limits: TissueLimits) -> Self {
+        Self::caching(case, u, limits, CACHED_NEOCHORDAE)
+    }
+
+    /// [`Draws::new`] drawing in advance the length errors of the first
+    /// `neochordae` neochordae only (at most [`CACHED_NEOCHORDAE`]; the
+    /// others are drawn when asked, the same numbers): for a valve whose
+    /// neochordae are known, e.g. none.
+    pub fn caching(case: &Case, u: &Uncertainty, limits: TissueLimits, neochordae: usize) -> Self {
+        let cached = neochordae.min(CACHED_NEOCHORDAE);
         let nominal_critical_n = case
             .chordae
             .iter()
@@ -114,9 +127,12 @@ impl Draws {
         // (each is a function of its index alone: the same draws as one
         // thread gives).
         let keys = Keys::new(case, u.seed);
-        let neo: Vec<Key> = (1..=CACHED_NEOCHORDAE).map(|k| Key::new(u.seed, &neochord_key(k))).collect();
-        let samples =
-            (0..u.samples).into_par_iter().with_min_len(64).map(|i| draw_keyed(case, u, limits, &keys, i as u64)).collect();
+        let neo: Vec<Key> = (1..=cached).map(|k| Key::new(u.seed, &neochord_key(k))).collect();
+        let samples = (0..u.samples)
+            .into_par_iter()
+            .with_min_len(64)
+            .map(|i| draw_keyed(case, u, limits, &keys, i as u64))
+            .collect();
         let length_errors = (0..u.samples)
             .into_par_iter()
             .with_min_len(64)
@@ -128,7 +144,7 @@ impl Draws {
                 e
             })
             .collect();
-        Draws { settings: u.clone(), samples, nominal_critical_n, length_errors }
+        Draws { settings: u.clone(), samples, nominal_critical_n, length_errors, cached }
     }
 
     /// The first `n` samples (the same draws: a screening run is a prefix
@@ -140,6 +156,7 @@ impl Draws {
             samples: self.samples[..n].to_vec(),
             nominal_critical_n: self.nominal_critical_n.clone(),
             length_errors: self.length_errors[..n].to_vec(),
+            cached: self.cached,
         }
     }
 
@@ -156,7 +173,7 @@ impl Draws {
     /// The length error of neochord `k` (1-based, layout order) in sample
     /// `i`, mm.
     pub fn length_error(&self, i: usize, k: usize) -> Real {
-        match self.length_errors.get(i).and_then(|e| e.get(k.wrapping_sub(1))) {
+        match self.length_errors.get(i).and_then(|e| e[..self.cached].get(k.wrapping_sub(1))) {
             Some(v) => *v,
             None => draw_length_error(&self.settings, i, k),
         }
@@ -202,7 +219,11 @@ impl Keys {
                     ]
                 })
                 .collect(),
-            papillary: case.papillary.iter().map(|p| [k(format!("{}/x", p.name)), k(format!("{}/y", p.name))]).collect(),
+            papillary: case
+                .papillary
+                .iter()
+                .map(|p| [k(format!("{}/x", p.name)), k(format!("{}/y", p.name))])
+                .collect(),
             leaflet: Key::new(seed, "leaflet/modulus"),
             pressure: Key::new(seed, "pressure/peak"),
         }
@@ -419,7 +440,11 @@ mod tests {
         let case = crate::case::load(&path).unwrap();
         let u = Uncertainty { samples: 300, seed: 11, leaflet_cv: 0.2, pressure_cv: 0.1, ..case.uncertainty.clone() };
         let d = Draws::new(&case, &u, TissueLimits::AsCase);
+        let d2 = Draws::caching(&case, &u, TissueLimits::AsCase, 2);
         for i in [0usize, 1, 63, 64, 65, 299] {
+            for k in 1..=CACHED_NEOCHORDAE + 2 {
+                assert_eq!(d.length_error(i, k), d2.length_error(i, k));
+            }
             let s = &d.samples[i];
             for (c, ch) in case.chordae.iter().enumerate() {
                 if ch.kind == ChordaKind::Neochord {
