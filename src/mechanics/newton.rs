@@ -569,7 +569,8 @@ pub fn pseudo_transient(
             ws.trial[g] = x[g] + Vec2::new(ws.dq[2 * k], ws.dq[2 * k + 1]) * cap;
         }
         net.sync(&mut ws.trial);
-        if crosses_in(net, x, &ws.trial, &mut ws.cross) {
+        // ws.clearance is x's: x was the last point assembled.
+        if crosses_within(net, x, &ws.trial, &mut ws.cross, ws.clearance, cap * big) {
             delta = (4.0 * delta).clamp(scale * 1e-3, dmax);
             res = net.assemble(x, dp, true, ws);
             continue;
