@@ -878,16 +878,14 @@ impl Network {
                             }
                             continue;
                         };
-                        {
-                            // |f_p| = k_c (g - d).
-                            clearance = clearance.min(c.gap - f[0].norm() / c.kc);
-                            let ids = [p, a, b];
-                            for n in 0..3 {
-                                asm.force(ids[n], f[n]);
-                                if asm.jac.is_some() {
-                                    for m in 0..3 {
-                                        asm.block(ids[n], ids[m], &k[n][m]);
-                                    }
+                        // |f_p| = k_c (g - d).
+                        clearance = clearance.min(c.gap - f[0].norm() / c.kc);
+                        let ids = [p, a, b];
+                        for n in 0..3 {
+                            asm.force(ids[n], f[n]);
+                            if asm.jac.is_some() {
+                                for m in 0..3 {
+                                    asm.block(ids[n], ids[m], &k[n][m]);
                                 }
                             }
                         }
