@@ -41,55 +41,101 @@ pub struct PointRef {
     pub turn: Real,
 }
 
-/// f and its derivatives at (a, b); the Hessian only when `hessian`.
+/// The Hessian of f in its 2 × 2 blocks (a before b): the 10 distinct
+/// entries, without the structural zeros of ∇²s and ∇²c.
+#[derive(Clone, Copy, Debug)]
+pub struct HessianBlocks {
+    /// ∂²f/∂a² (symmetric): [xx, xy, yy].
+    pub aa: [Real; 3],
+    /// ∂²f/∂a∂b: ab[i][j] = ∂²f/∂a_i∂b_j.
+    pub ab: [[Real; 2]; 2],
+    /// ∂²f/∂b² (symmetric): [xx, xy, yy].
+    pub bb: [Real; 3],
+}
+
+/// f, its gradient (a_x, a_y, b_x, b_y) and, when `hessian`, its Hessian
+/// in blocks (zero otherwise): the element's kernel.
+///
+/// Stretching c1/2 (|a| - L)²: gradient c1 (|a| - L) u, Hessian
+/// c1 [u uᵀ + (|a| - L)/|a| (I - u uᵀ)] with u = a/|a|. Bending c2/2 h²,
+/// h = c/s - τ0, c = a×b, s = a·a: gradient c2 h ∇h with
+/// ∇_a h = (b_y, -b_x)/s - 2a c/s², ∇_b h = (-a_y, a_x)/s, Hessian
+/// c2 (∇h ∇hᵀ + h ∇²h) with
+/// ∇²h = ∇²c/s - (∇c∇sᵀ + ∇s∇cᵀ)/s² - c∇²s/s² + 2c∇s∇sᵀ/s³, whose
+/// b-b block is zero (c is linear in b, s does not depend on it), whose
+/// a-b block is J/s - 2a ∇_b cᵀ/s² (J = ∂²c/∂a∂b = [[0, 1], [-1, 0]]) and
+/// whose a-a block is -(∇_a c 2aᵀ + 2a ∇_a cᵀ)/s² - 2c/s² I + 8c a aᵀ/s³.
 #[inline]
-pub fn point_energy(rf: &PointRef, a: [Real; 2], b: [Real; 2], hessian: bool) -> PointEnergy {
+pub fn point_energy_blocks(
+    rf: &PointRef,
+    a: [Real; 2],
+    b: [Real; 2],
+    hessian: bool,
+) -> (Real, [Real; 4], HessianBlocks) {
     let s = a[0] * a[0] + a[1] * a[1];
     let la = s.sqrt();
-    // Stretching: c1/2 (|a| - L)².
     let c1 = rf.ea_over_l;
     let d = la - rf.speed;
-    let mut value = 0.5 * c1 * d * d;
     let ua = [a[0] / la, a[1] / la];
-    let mut grad = Vector4::new(c1 * d * ua[0], c1 * d * ua[1], 0.0, 0.0);
-    let mut hess = Matrix4::zeros();
-    if hessian {
-        // c1 [u uᵀ + (|a| - L)/|a| (I - u uᵀ)].
-        let t = d / la;
-        for i in 0..2 {
-            for j in 0..2 {
-                let uu = ua[i] * ua[j];
-                let id = if i == j { 1.0 } else { 0.0 };
-                hess[(i, j)] = c1 * (uu + t * (id - uu));
-            }
-        }
-    }
-    // Bending: c2/2 h², h = c/s - τ0, c = a×b, s = a·a.
     let c2 = rf.ei_over_l;
     let c = a[0] * b[1] - a[1] * b[0];
     let h = c / s - rf.turn;
-    value += 0.5 * c2 * h * h;
-    // ∇c = (b_y, -b_x, -a_y, a_x), ∇s = (2a_x, 2a_y, 0, 0).
-    let gc = Vector4::new(b[1], -b[0], -a[1], a[0]);
-    let gs = Vector4::new(2.0 * a[0], 2.0 * a[1], 0.0, 0.0);
-    let gh = gc / s - gs * (c / (s * s));
-    grad += gh * (c2 * h);
+    let value = 0.5 * c1 * d * d + 0.5 * c2 * h * h;
+    let inv_s = 1.0 / s;
+    let cs2 = c * inv_s * inv_s;
+    // ∇c and ∇h; ∇s = (2a, 0).
+    let gca = [b[1], -b[0]];
+    let gcb = [-a[1], a[0]];
+    let gha = [gca[0] * inv_s - 2.0 * a[0] * cs2, gca[1] * inv_s - 2.0 * a[1] * cs2];
+    let ghb = [gcb[0] * inv_s, gcb[1] * inv_s];
+    let (fs, fb) = (c1 * d, c2 * h);
+    let grad = [fs * ua[0] + fb * gha[0], fs * ua[1] + fb * gha[1], fb * ghb[0], fb * ghb[1]];
+    let mut hb = HessianBlocks { aa: [0.0; 3], ab: [[0.0; 2]; 2], bb: [0.0; 3] };
     if hessian {
-        // ∇²h = ∇²c/s - (∇c∇sᵀ + ∇s∇cᵀ)/s² - c∇²s/s² + 2c∇s∇sᵀ/s³.
-        let mut hc = Matrix4::zeros();
-        hc[(0, 3)] = 1.0;
-        hc[(3, 0)] = 1.0;
-        hc[(1, 2)] = -1.0;
-        hc[(2, 1)] = -1.0;
-        let mut hs = Matrix4::zeros();
-        hs[(0, 0)] = 2.0;
-        hs[(1, 1)] = 2.0;
-        let s2 = s * s;
-        let hh = hc / s - (gc * gs.transpose() + gs * gc.transpose()) / s2 - hs * (c / s2)
-            + gs * gs.transpose() * (2.0 * c / (s2 * s));
-        hess += (gh * gh.transpose() + hh * h) * c2;
+        let t = d / la;
+        let st = c1 * (1.0 - t);
+        let sd = c1 * t;
+        // c2 h ∇²h, a-a block: -(2/s²)(gca aᵀ + a gcaᵀ) - 2c/s² I + 8c a aᵀ/s³.
+        let k1 = -2.0 * fb * inv_s * inv_s;
+        let k2 = 8.0 * fb * cs2 * inv_s;
+        let kd = -2.0 * fb * cs2;
+        let hxx = k1 * 2.0 * gca[0] * a[0] + kd + k2 * a[0] * a[0];
+        let hxy = k1 * (gca[0] * a[1] + a[0] * gca[1]) + k2 * a[0] * a[1];
+        let hyy = k1 * 2.0 * gca[1] * a[1] + kd + k2 * a[1] * a[1];
+        hb.aa = [
+            st * ua[0] * ua[0] + sd + c2 * gha[0] * gha[0] + hxx,
+            st * ua[0] * ua[1] + c2 * gha[0] * gha[1] + hxy,
+            st * ua[1] * ua[1] + sd + c2 * gha[1] * gha[1] + hyy,
+        ];
+        // a-b block: c2 ∇_a h ∇_b hᵀ + c2 h (J/s - 2a ∇_b cᵀ/s²).
+        let fj = fb * inv_s;
+        for i in 0..2 {
+            for j in 0..2 {
+                hb.ab[i][j] = c2 * gha[i] * ghb[j] + k1 * a[i] * gcb[j];
+            }
+        }
+        hb.ab[0][1] += fj;
+        hb.ab[1][0] -= fj;
+        hb.bb = [c2 * ghb[0] * ghb[0], c2 * ghb[0] * ghb[1], c2 * ghb[1] * ghb[1]];
     }
-    PointEnergy { value, grad, hess }
+    (value, grad, hb)
+}
+
+/// f and its derivatives at (a, b); the Hessian only when `hessian`
+/// ([`point_energy_blocks`] as full vectors and matrices).
+pub fn point_energy(rf: &PointRef, a: [Real; 2], b: [Real; 2], hessian: bool) -> PointEnergy {
+    let (value, g, hb) = point_energy_blocks(rf, a, b, hessian);
+    let [axx, axy, ayy] = hb.aa;
+    let [bxx, bxy, byy] = hb.bb;
+    let ab = hb.ab;
+    #[rustfmt::skip]
+    let hess = Matrix4::new(
+        axx, axy, ab[0][0], ab[0][1],
+        axy, ayy, ab[1][0], ab[1][1],
+        ab[0][0], ab[1][0], bxx, bxy,
+        ab[0][1], ab[1][1], bxy, byy,
+    );
+    PointEnergy { value, grad: Vector4::new(g[0], g[1], g[2], g[3]), hess }
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ pub mod solve;
 use super::nurbs::CurveBasis;
 use super::{Curve, GaussLegendre, IgaError, KnotVector, Nurbs};
 use crate::{Real, Vec2};
-use kernel::{PointRef, point_energy};
+use kernel::{PointRef, point_energy, point_energy_blocks};
 use nalgebra::{DMatrix, DVector};
 use std::ops::Range;
 
@@ -103,6 +103,10 @@ pub struct Rod {
     quad: Vec<Quad>,
     /// R, R', R'' at each quadrature point: 3 (p + 1) values each.
     table: Vec<Real>,
+    /// Per element, G_ij = ∫ R_i R_j' du ((p + 1)² values, row i): the
+    /// follower load q R_i perp(x') is linear in the control points,
+    /// Σ_j q G_ij perp(q_j), with the constant Jacobian q G_ij [[0, -1], [1, 0]].
+    follower: Vec<Real>,
 }
 
 /// Settings of a rod's discretisation.
@@ -139,8 +143,11 @@ impl Rod {
         let mut elements = Vec::new();
         let mut quad = Vec::new();
         let mut table = Vec::new();
+        let mut follower = Vec::new();
         for e in curve.knots()[0].elements() {
             let start = quad.len();
+            let g0 = follower.len();
+            follower.resize(g0 + w * w, 0.0);
             for (u, wt) in rule.on(e.lo, e.hi) {
                 curve.curve_basis(u, Some(e.span), &mut cb);
                 let (mut d1, mut d2) = (Vec2::zeros(), Vec2::zeros());
@@ -159,10 +166,15 @@ impl Rod {
                     rf: PointRef { ea_over_l: section.ea / speed, ei_over_l: section.ei / speed, speed, turn },
                 });
                 table.extend_from_slice(&cb.ders[..3 * w]);
+                for i in 0..w {
+                    for j in 0..w {
+                        follower[g0 + i * w + j] += wt * cb.row(0)[i] * cb.row(1)[j];
+                    }
+                }
             }
             elements.push(RodElement { first: e.span - p, span: e.span, lo: e.lo, hi: e.hi, quad: start..quad.len() });
         }
-        Ok(Self { curve, section, elements, quad, table })
+        Ok(Self { curve, section, elements, quad, table, follower })
     }
 
     /// A straight stress-free rod from `start` along the unit direction
@@ -366,13 +378,12 @@ impl Rod {
         let mut qe = [Vec2::zeros(); W];
         qe.copy_from_slice(&q[el.first..el.first + W]);
         let want_k = k.is_some();
-        let mut ke = [[[[0.0; 2]; 2]; W]; W];
+        // Block (i, j) row-major: [xx, xy, yx, yy].
+        let mut ke = [[[0.0; 4]; W]; W];
         for qi in el.quad.clone() {
             let t = &self.table[3 * W * qi..3 * W * (qi + 1)];
-            let mut r0 = [0.0; W];
             let mut r1 = [0.0; W];
             let mut r2 = [0.0; W];
-            r0.copy_from_slice(&t[..W]);
             r1.copy_from_slice(&t[W..2 * W]);
             r2.copy_from_slice(&t[2 * W..3 * W]);
             let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
@@ -382,74 +393,77 @@ impl Rod {
                 b[0] += r2[j] * qe[j].x;
                 b[1] += r2[j] * qe[j].y;
             }
-            let wq = self.quad[qi].weight;
-            let pe = point_energy(&self.quad[qi].rf, a, b, want_k);
-            // Internal force: -∂U/∂q_i = -(R_i' f_a + R_i'' f_b); follower
-            // load: +q R_i perp(a), perp(a) = (-a_y, a_x) = |a| n.
-            let fq = follower * wq;
-            let wq = wq * stiffness;
+            let (_, g, hb) = point_energy_blocks(&self.quad[qi].rf, a, b, want_k);
+            // Internal force: -∂U/∂q_i = -(R_i' f_a + R_i'' f_b).
+            let wq = self.quad[qi].weight * stiffness;
             for i in 0..W {
-                re[i][0] -= wq * (r1[i] * pe.grad[0] + r2[i] * pe.grad[2]) + fq * r0[i] * a[1];
-                re[i][1] -= wq * (r1[i] * pe.grad[1] + r2[i] * pe.grad[3]) - fq * r0[i] * a[0];
+                re[i][0] -= wq * (r1[i] * g[0] + r2[i] * g[2]);
+                re[i][1] -= wq * (r1[i] * g[1] + r2[i] * g[3]);
             }
             if want_k {
-                let h = &pe.hess;
                 // The internal part is Bᵀ H B with B the rows (R', R'')
-                // per coordinate: T_j = H B_j (4 x 2) once per j, then the
-                // 2 x 2 block (i, j) = R_i' T_j[0..2] + R_i'' T_j[2..4],
-                // for j >= i only (H is symmetric), mirrored.
+                // per coordinate: T_j = H B_j (4 x 2) once per j, from the
+                // Hessian's blocks, then the 2 x 2 block (i, j) =
+                // R_i' T_j[a] + R_i'' T_j[b], accumulated for j >= i only
+                // (H is symmetric) and mirrored after the last point.
+                let [axx, axy, ayy] = hb.aa;
+                let [bxx, bxy, byy] = hb.bb;
+                let ab = hb.ab;
                 let mut tj = [[0.0; 8]; W];
                 for j in 0..W {
-                    for rr in 0..4 {
-                        for cj in 0..2 {
-                            tj[j][2 * rr + cj] = wq * (r1[j] * h[(rr, cj)] + r2[j] * h[(rr, 2 + cj)]);
-                        }
-                    }
+                    let (p1, p2) = (wq * r1[j], wq * r2[j]);
+                    tj[j] = [
+                        p1 * axx + p2 * ab[0][0],
+                        p1 * axy + p2 * ab[0][1],
+                        p1 * axy + p2 * ab[1][0],
+                        p1 * ayy + p2 * ab[1][1],
+                        p1 * ab[0][0] + p2 * bxx,
+                        p1 * ab[1][0] + p2 * bxy,
+                        p1 * ab[0][1] + p2 * bxy,
+                        p1 * ab[1][1] + p2 * byy,
+                    ];
                 }
                 for i in 0..W {
                     let (a1, a2) = (r1[i], r2[i]);
                     for j in i..W {
                         let t = &tj[j];
-                        let v = [
-                            [a1 * t[0] + a2 * t[4], a1 * t[1] + a2 * t[5]],
-                            [a1 * t[2] + a2 * t[6], a1 * t[3] + a2 * t[7]],
-                        ];
-                        for ci in 0..2 {
-                            for cj in 0..2 {
-                                ke[i][j][ci][cj] -= v[ci][cj];
-                            }
+                        for (c, kb) in ke[i][j].iter_mut().enumerate() {
+                            *kb -= a1 * t[c] + a2 * t[4 + c];
                         }
-                        if j > i {
-                            for ci in 0..2 {
-                                for cj in 0..2 {
-                                    ke[j][i][cj][ci] -= v[ci][cj];
-                                }
-                            }
-                        }
-                    }
-                    // d(q R_i perp(a))/dq_j = q R_i R_j' [[0, -1], [1, 0]].
-                    let fi = fq * r0[i];
-                    for j in 0..W {
-                        let s = fi * r1[j];
-                        ke[i][j][0][1] -= s;
-                        ke[i][j][1][0] += s;
                     }
                 }
             }
         }
+        // Follower load: +q R_i perp(x'), perp(a) = (-a_y, a_x) = |a| n,
+        // integrated once per element: Σ_j q G_ij perp(q_j).
+        let gf = &self.follower[e * W * W..(e + 1) * W * W];
         for i in 0..W {
-            r[2 * i] = re[i][0];
-            r[2 * i + 1] = re[i][1];
+            let (mut fx, mut fy) = (0.0, 0.0);
+            for j in 0..W {
+                fx -= gf[i * W + j] * qe[j].y;
+                fy += gf[i * W + j] * qe[j].x;
+            }
+            r[2 * i] = re[i][0] + follower * fx;
+            r[2 * i + 1] = re[i][1] + follower * fy;
         }
         if let Some(k) = k {
+            for i in 0..W {
+                for j in 0..i {
+                    let m = ke[j][i];
+                    ke[i][j] = [m[0], m[2], m[1], m[3]];
+                }
+            }
             let n = 2 * W;
             for i in 0..W {
-                for ci in 0..2 {
-                    let row = &mut k[(2 * i + ci) * n..(2 * i + ci + 1) * n];
-                    for j in 0..W {
-                        row[2 * j] = ke[i][j][ci][0];
-                        row[2 * j + 1] = ke[i][j][ci][1];
-                    }
+                for j in 0..W {
+                    // d(q R_i perp(a))/dq_j = q G_ij [[0, -1], [1, 0]] (not
+                    // symmetric: added after the mirror).
+                    let (m, f) = (ke[i][j], follower * gf[i * W + j]);
+                    let (r0, r1) = (2 * i * n + 2 * j, (2 * i + 1) * n + 2 * j);
+                    k[r0] = m[0];
+                    k[r0 + 1] = m[1] - f;
+                    k[r1] = m[2] + f;
+                    k[r1 + 1] = m[3];
                 }
             }
         }
