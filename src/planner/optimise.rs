@@ -6,8 +6,9 @@
 //! the length range every 0.5 mm, refined by bisection wherever two
 //! infeasible probes are not certified infeasible by their constraint
 //! values and slopes (so that no feasible piece is stepped over; coaptation
-//! is continuous in the length), then Brent's method between the
-//! neighbours of the best probe (on the regurgitation problem this matches
+//! is continuous in the length) and not flail at the same node at both
+//! ends (a piece narrower than the scan step cannot be sewn), then Brent's
+//! method between the neighbours of the best probe (on the regurgitation problem this matches
 //! a 0.02 mm grid, tests/planner.rs). For several neochordae, sequential
 //! quadratic steps on the sensitivities ([`super::sqp`]) from two or three
 //! starts ([`optimise`]).
@@ -32,7 +33,11 @@ impl Cost<'_> {
     /// One length of a single neochord, as a [`Probe`].
     fn probe(&self, l: Real) -> Probe {
         let (v, m) = self.eval(&[l]);
-        Probe { length: l, value: v, feasible: m.feasible, g: m.constraints }
+        let flail = match m.status {
+            crate::mechanics::Status::Flail { node } => Some(node),
+            _ => None,
+        };
+        Probe { length: l, value: v, feasible: m.feasible, g: m.constraints, flail }
     }
 
     fn value(&self, lengths: &[Real]) -> Real {
@@ -110,6 +115,9 @@ pub struct Probe {
     pub feasible: bool,
     /// Constraint values (empty when the solve failed).
     pub g: Vec<Real>,
+    /// The node of the leaflet part that is flail there, if the solve
+    /// ended flail.
+    pub flail: Option<String>,
 }
 
 /// Whether no length strictly between probes `a` and `b` (both infeasible)
@@ -148,7 +156,9 @@ fn slope_bounds(probes: &[Probe]) -> Vec<Real> {
 /// bisected, down to [`SCAN_MIN_MM`]. The constraints are continuous in the
 /// length (coaptation is measured continuously), so a feasible piece wider
 /// than the final resolution, or one whose constraints are no steeper than
-/// twice the steepest slope the scan saw, is found.
+/// twice the steepest slope the scan saw, is found. An interval whose two
+/// ends are flail at the same node is not bisected: a feasible piece there
+/// would be narrower than [`SCAN_STEP_MM`], unsewable.
 fn scan(cost: &Cost, bounds: (Real, Real)) -> Vec<Probe> {
     let (lo, hi) = bounds;
     let n = (((hi - lo) / SCAN_STEP_MM).ceil() as usize).max(1);
@@ -164,6 +174,15 @@ fn scan(cost: &Cost, bounds: (Real, Real)) -> Vec<Probe> {
         for w in probes.windows(2) {
             let (a, b) = (&w[0], &w[1]);
             if a.feasible || b.feasible || b.length - a.length < 2.0 * SCAN_MIN_MM {
+                continue;
+            }
+            // The same leaflet part flail at both ends: a feasible piece
+            // between would be narrower than the scan step, a length no
+            // surgeon can sew to (the sewing error is 1-2 mm), and bisecting
+            // down to SCAN_MIN_MM cost 7 flail solves per interval (on
+            // `regurgitation-pl` up to 4 neochordae, 400 solves of about 150
+            // Newton and pseudo-time steps each, a tenth of the plan).
+            if a.flail.is_some() && a.flail == b.flail {
                 continue;
             }
             if !certified_infeasible(a, b, &slopes) {
