@@ -254,7 +254,8 @@ pub const SEWING_MARGIN_MM: Real = 2.0;
 /// starting at the nominal optimum `opt` (objective `opt_value`), each
 /// neochord in turn is moved, within the layout's tie band, away from the
 /// nearer edge of its window until it keeps [`SEWING_MARGIN_MM`] (or half
-/// the window when narrower) on both sides, in steps of [`BAND_STEP_MM`].
+/// the window when narrower) on both sides, in steps of [`BAND_STEP_MM`],
+/// the step where the band ends bisected to [`WINDOW_RESOLUTION_MM`].
 /// So a plan is not reported on the edge of its window when the objective
 /// is flat there, as model.md asks of the lengths, with the window standing
 /// in for P(success).
@@ -296,6 +297,20 @@ pub fn centred_lengths(ev: &mut Evaluator, opt: &[Real], opt_value: Real) -> Vec
             let mut next = l.clone();
             next[i] = if (target - l[i]).abs() <= BAND_STEP_MM { target } else { l[i] + dir * BAND_STEP_MM };
             if !in_band(ev, &next, threshold, bounds) {
+                // The band ends within this step: as far as it reaches, to
+                // WINDOW_RESOLUTION_MM (a length 0.2 mm from its window's
+                // edge was left there when the first step already left the
+                // band).
+                let (mut good, mut bad) = (l[i], next[i]);
+                while (bad - good).abs() > WINDOW_RESOLUTION_MM {
+                    next[i] = 0.5 * (good + bad);
+                    if in_band(ev, &next, threshold, bounds) {
+                        good = next[i];
+                    } else {
+                        bad = next[i];
+                    }
+                }
+                l[i] = good;
                 break;
             }
             l = next;
