@@ -19,7 +19,9 @@
 //!
 //! The step is taken when the penalised objective of the re-solved valve
 //! (objective + 100 x violation, what the other searches minimise) falls;
-//! the trust radius Delta doubles then and halves otherwise. A rejected
+//! the trust radius Delta doubles then (when the step used most of it) and
+//! otherwise shrinks to a quarter of the step tried ([`REJECT_SHRINK`], the
+//! factor of Nocedal and Wright's Algorithm 4.1). A rejected
 //! step changes only Delta: the model at l is kept and the valve returns to
 //! l's equilibrium without a solve (about a third of the solves and two
 //! thirds of the linearisations of a search). The kinks of
@@ -42,6 +44,12 @@ pub const TRUST_MAX_MM: Real = 4.0;
 pub const TRUST_MIN_MM: Real = 2e-3;
 /// Most steps.
 pub const MAX_STEPS: usize = 40;
+/// A rejected step shrinks the trust radius to this fraction of its
+/// length. Every search ends with a run of rejected steps at the kink of
+/// its optimum, from about 1 mm down to [`TRUST_MIN_MM`]: with halving that
+/// was 9 trial solves per search, two thirds of the trials of `plan` on
+/// `regurgitation-pl` up to 4 neochordae (docs/performance.md).
+pub const REJECT_SHRINK: Real = 0.25;
 /// Penalty on the elastic slacks of the limits (as [`Metrics::penalised`]).
 const RHO: Real = 100.0;
 /// Proximal weight (N/mm²): keeps the program strictly convex.
@@ -275,7 +283,7 @@ pub fn minimise(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), value:
             }
         } else {
             ev.restore(&l, &x_l);
-            delta = 0.5 * norm.min(delta);
+            delta = REJECT_SHRINK * norm.min(delta);
         }
     }
     SqpResult { lengths: l, metrics: m, value: v, steps }
