@@ -301,16 +301,12 @@ pub fn centred_lengths(ev: &mut Evaluator, opt: &[Real], opt_value: Real) -> Vec
                 // WINDOW_RESOLUTION_MM (a length 0.2 mm from its window's
                 // edge was left there when the first step already left the
                 // band).
-                let (mut good, mut bad) = (l[i], next[i]);
-                while (bad - good).abs() > WINDOW_RESOLUTION_MM {
-                    next[i] = 0.5 * (good + bad);
-                    if in_band(ev, &next, threshold, bounds) {
-                        good = next[i];
-                    } else {
-                        bad = next[i];
-                    }
-                }
-                l[i] = good;
+                let (good, bad) = (l[i], next[i]);
+                let mut band = |v: Real| {
+                    next[i] = v;
+                    (in_band(ev, &next, threshold, bounds), Vec::new())
+                };
+                l[i] = bisect_edge(&mut band, good, bad);
                 break;
             }
             l = next;
