@@ -8,10 +8,10 @@
 //! values and slopes (so that no feasible piece is stepped over; coaptation
 //! is continuous in the length) and not flail at the same node at both
 //! ends (a piece narrower than the scan step cannot be sewn), then Brent's
-//! method between the neighbours of the best probe (on the regurgitation problem this matches
-//! a 0.02 mm grid, tests/planner.rs). For several neochordae, sequential
-//! quadratic steps on the sensitivities ([`super::sqp`]) from two or three
-//! starts ([`optimise`]).
+//! method between the neighbours of the best probe (on the regurgitation
+//! problem this matches a 0.02 mm grid, tests/planner.rs). For several
+//! neochordae, sequential quadratic steps on the sensitivities
+//! ([`super::sqp`]) from two or three starts ([`optimise`]).
 
 use super::evaluate::{Evaluator, Metrics};
 use crate::Real;

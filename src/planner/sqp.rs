@@ -47,8 +47,9 @@ pub const MAX_STEPS: usize = 40;
 /// A rejected step shrinks the trust radius to this fraction of its
 /// length. Every search ends with a run of rejected steps at the kink of
 /// its optimum, from about 1 mm down to [`TRUST_MIN_MM`]: with halving that
-/// was 9 trial solves per search, two thirds of the trials of `plan` on
-/// `regurgitation-pl` up to 4 neochordae (docs/performance.md).
+/// was about 9 trial solves per search, and two thirds of the trials of
+/// `plan` on `regurgitation-pl` up to 4 neochordae were rejected
+/// (docs/performance.md).
 pub const REJECT_SHRINK: Real = 0.25;
 /// Penalty on the elastic slacks of the limits (as [`Metrics::penalised`]).
 const RHO: Real = 100.0;
