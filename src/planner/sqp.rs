@@ -23,12 +23,12 @@
 //! otherwise shrinks to a quarter of the step tried ([`REJECT_SHRINK`], the
 //! factor of Nocedal and Wright's Algorithm 4.1). A rejected
 //! step changes only Delta: the model at l is kept and the valve returns to
-//! l's equilibrium without a solve (about a third of the solves and two
-//! thirds of the linearisations of a search). The kinks of
-//! the minimax and of the tension-only and contact laws are handled by the
-//! epigraph and by the trust region; a slack neochord has zero gradient, so
-//! the search starts from lengths where every neochord is taut (the best
-//! single-neochord lengths).
+//! l's equilibrium without a solve (measured when Delta was halved: about a
+//! third of the solves and two thirds of the linearisations of a search).
+//! The kinks of the minimax and of the tension-only and contact laws are
+//! handled by the epigraph and by the trust region; a slack neochord has
+//! zero gradient, so the search starts from lengths where every neochord
+//! is taut ([`super::optimise::optimise`] names the starts).
 
 use super::evaluate::{Evaluator, Linearisation, Metrics};
 use crate::case::{Objective, Plan};
