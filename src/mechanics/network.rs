@@ -287,6 +287,10 @@ pub struct Workspace {
     /// moves no node by more than half of it cannot make the leaflets cross
     /// ([`super::newton::crosses_in`]), which then need not be tested.
     pub(super) clearance: Real,
+    /// The pair (node, link's ends) at the distance `clearance` (MAX when
+    /// none is in contact): the line search cuts a step that drives it
+    /// deep into the other leaflet back to where it enters the gap.
+    pub(super) clear_pair: [u32; 3],
 }
 
 impl Workspace {
@@ -307,6 +311,7 @@ impl Workspace {
             boxes: Vec::new(),
             cross: Default::default(),
             clearance: Real::INFINITY,
+            clear_pair: [u32::MAX; 3],
         }
     }
 
@@ -839,6 +844,7 @@ impl Network {
         if let Some(c) = &self.contact {
             let reach = c.gap * (1.0 + 1e-9);
             let mut clearance = c.gap;
+            let mut pair = [u32::MAX; 3];
             for side in 0..2 {
                 let nodes = &c.chains[side];
                 let other = &c.chains[1 - side];
@@ -875,11 +881,16 @@ impl Network {
                             // no normal): the latter leaves no clearance.
                             if super::results::point_segment_distance(xp, xa, xb) == 0.0 {
                                 clearance = 0.0;
+                                pair = [u32::MAX; 3];
                             }
                             continue;
                         };
                         // |f_p| = k_c (g - d).
-                        clearance = clearance.min(c.gap - f[0].norm() / c.kc);
+                        let d = c.gap - f[0].norm() / c.kc;
+                        if d < clearance {
+                            clearance = d;
+                            pair = [p as u32, a as u32, b as u32];
+                        }
                         let ids = [p, a, b];
                         for n in 0..3 {
                             asm.force(ids[n], f[n]);
@@ -893,6 +904,7 @@ impl Network {
                 }
             }
             ws.clearance = clearance;
+            ws.clear_pair = pair;
         } else {
             ws.clearance = Real::INFINITY;
         }
