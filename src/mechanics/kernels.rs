@@ -32,11 +32,78 @@ fn ddangle(w: Vec2) -> Matrix2<Real> {
     j / n2 - (j * w) * w.transpose() * (2.0 / (n2 * n2))
 }
 
+/// atan(t) to about one unit in the last place: Moshier's Cephes `atan`
+/// (range reduction at tan(3 pi / 8) and 0.66, then t + t z P(z) / Q(z)
+/// with z = t²). Half the time of the C library's `atan2`, which was a
+/// tenth of a Monte Carlo sample (perf, the reference valve).
+#[inline]
+fn atan(t: Real) -> Real {
+    const P: [Real; 5] = [
+        -8.750_608_600_031_904e-1,
+        -1.615_753_718_733_365e1,
+        -7.500_855_792_314_705e1,
+        -1.228_866_684_490_136e2,
+        -6.485_021_904_942_025e1,
+    ];
+    const Q: [Real; 5] = [
+        2.485_846_490_142_306_3e1,
+        1.650_270_098_316_988_6e2,
+        4.328_810_604_912_902_7e2,
+        4.853_903_996_359_137e2,
+        1.945_506_571_482_614e2,
+    ];
+    // tan(3 pi / 8) and the low bits of pi / 2 beyond its double.
+    const T3P8: Real = 2.414_213_562_373_095;
+    const MOREBITS: Real = 6.123_233_995_736_766e-17;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+    let a = t.abs();
+    let (x, y0, more) = if a > T3P8 {
+        (-1.0 / a, FRAC_PI_2, MOREBITS)
+    } else if a > 0.66 {
+        ((a - 1.0) / (a + 1.0), FRAC_PI_4, 0.5 * MOREBITS)
+    } else {
+        (a, 0.0, 0.0)
+    };
+    let z = x * x;
+    let p = (((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4];
+    let q = ((((z + Q[0]) * z + Q[1]) * z + Q[2]) * z + Q[3]) * z + Q[4];
+    let r = y0 + (x * (z * p / q) + x) + more;
+    if t.is_sign_negative() { -r } else { r }
+}
+
+/// atan2(y, x) in (-pi, pi] from [`atan`], with the C library's signs at
+/// x = 0 and y = ±0.
+#[inline]
+pub fn atan2(y: Real, x: Real) -> Real {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    if x > 0.0 {
+        atan(y / x)
+    } else if x < 0.0 {
+        let pi = if y.is_sign_negative() { -PI } else { PI };
+        atan(y / x) + pi
+    } else if x == 0.0 {
+        match (y == 0.0, y.is_sign_negative(), x.is_sign_negative()) {
+            (false, false, _) => FRAC_PI_2,
+            (false, true, _) => -FRAC_PI_2,
+            (true, neg, true) => {
+                if neg {
+                    -PI
+                } else {
+                    PI
+                }
+            }
+            (true, _, false) => y,
+        }
+    } else {
+        y.atan2(x)
+    }
+}
+
 /// The wrapped angle change dphi = phi - phi0 of the joint and d phi / d x
 /// for (a, i, b), with u = xi - xa, v = xb - xi.
 #[inline]
 fn bend_angle(u: Vec2, v: Vec2, phi0: Real) -> (Real, [Vec2; 3]) {
-    let phi = (u.x * v.y - u.y * v.x).atan2(u.dot(&v));
+    let phi = atan2(u.x * v.y - u.y * v.x, u.dot(&v));
     let mut dphi = phi - phi0;
     // Wrap to (-pi, pi].
     let tau = std::f64::consts::TAU;
@@ -133,4 +200,41 @@ pub fn contact(p: Vec2, a: Vec2, b: Vec2, gap: Real, kc: Real, jacobian: bool) -
         }
     }
     Some((f, k))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`atan2`] against the C library over every quadrant, the branch
+    /// points of the range reduction and the signed zeros.
+    #[test]
+    fn atan2_matches_the_c_library() {
+        let mut worst: Real = 0.0;
+        for i in 0..200_001 {
+            let a = -std::f64::consts::PI + i as Real * (std::f64::consts::TAU / 200_000.0);
+            for r in [1e-3, 0.7, 1.0, 13.0] {
+                let (y, x) = (r * a.sin(), r * a.cos());
+                let (got, want) = (atan2(y, x), y.atan2(x));
+                worst = worst.max((got - want).abs() / want.abs().max(1e-300));
+            }
+        }
+        assert!(worst < 4.0 * Real::EPSILON, "worst relative error {worst:e}");
+        for t in [0.66, 0.660_000_000_1, 2.414_213_562_373_095, 2.414_213_562_4, 1e-300, 1e300] {
+            for (y, x) in [(t, 1.0), (-t, 1.0), (t, -1.0), (-t, -1.0), (1.0, t), (1.0, -t)] {
+                let (got, want) = (atan2(y, x), y.atan2(x));
+                assert!((got - want).abs() <= 2.0 * Real::EPSILON * want.abs(), "atan2({y}, {x}) = {got}, not {want}");
+            }
+        }
+        for (y, x) in
+            [(0.0, 0.0), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (1.0, 0.0), (-1.0, -0.0), (0.0, -2.0), (-0.0, -2.0)]
+        {
+            let (got, want) = (atan2(y, x), Real::atan2(y, x));
+            assert!(
+                got == want && got.is_sign_negative() == want.is_sign_negative(),
+                "atan2({y}, {x}) = {got}, not {want}"
+            );
+        }
+        assert!(atan2(Real::NAN, 1.0).is_nan() && atan2(1.0, Real::NAN).is_nan());
+    }
 }
