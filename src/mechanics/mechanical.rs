@@ -842,6 +842,19 @@ impl WarmBase {
 /// neochord length or one chorda state changed): Newton straight from the
 /// previous state, then continuation from rest if that fails.
 pub fn resolve_warm(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace) -> SolveReport {
+    resolve_warm_from(net, x, dp, ws, true)
+}
+
+/// [`resolve_warm`] from a state known to be out of balance, such as a
+/// Monte Carlo sample's nominal equilibrium under the sample's parameters:
+/// Newton's first assembly (with its matrix) is the only one at `x`, with
+/// no residual-only test before it (one assembly fewer per sample of
+/// the 14 measured on the reference valve). The same iterates and result.
+pub fn resolve_warm_changed(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace) -> SolveReport {
+    resolve_warm_from(net, x, dp, ws, false)
+}
+
+fn resolve_warm_from(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace, test_balance: bool) -> SolveReport {
     if let Some(node) = unheld_leaflet(net) {
         return SolveReport {
             status: Status::Flail { node },
@@ -861,9 +874,11 @@ pub fn resolve_warm(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace)
     // twice): the residual alone says so, without the Jacobian.
     let s = if net.iga.is_some() { settings() } else { chord_near_solution(settings()) };
     ws.fit(net);
-    let r0 = net.assemble(x, dp, false, ws);
-    if r0 < s.tol_n {
-        return accept(net, x, 0, r0, "warm");
+    if test_balance {
+        let r0 = net.assemble(x, dp, false, ws);
+        if r0 < s.tol_n {
+            return accept(net, x, 0, r0, "warm");
+        }
     }
     ws.saved.copy_from_slice(x);
     // A warm start converges in a few iterations (5-12 measured) or not

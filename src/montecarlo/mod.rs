@@ -187,7 +187,7 @@ fn sample(subject: &Subject, draws: &Draws, w: &mut Worker, i: usize) -> SampleO
     w.x.copy_from_slice(subject.x);
     subject.nominal.apply(&mut w.net, &mut w.x, draws, i, &mut w.critical);
     let dp = subject.dp * draws.samples[i].pressure_factor;
-    let rep = mechanical::resolve_warm(&w.net, &mut w.x, dp, &mut w.ws);
+    let rep = mechanical::resolve_warm_changed(&w.net, &mut w.x, dp, &mut w.ws);
     match rep.status {
         Status::Converged => {}
         Status::Flail { .. } => return SampleOutcome::Flail,
