@@ -4,15 +4,126 @@
 //! So the Monte Carlo gives the same numbers at any thread count and in any
 //! order, and sample i draws the same native tissue and papillary offsets
 //! for every plan of a case (common random numbers). Each key seeds its own
-//! ChaCha8 stream (rand_chacha); normals come from rand_distr's
+//! ChaCha8 stream ([`KeyStream`]: rand_chacha's `ChaCha8Rng`, word for
+//! word, computed one block at a time); normals come from rand_distr's
 //! `StandardNormal`. The key's hash is FNV-1a 64 over the name, a stable
 //! function (unlike std's `DefaultHasher`, which may change between Rust
 //! releases), mixed with the seed and index by SplitMix64.
 
 use crate::Real;
-use rand_chacha::ChaCha8Rng;
-use rand_chacha::rand_core::SeedableRng;
+use rand::rand_core::{Infallible, TryRng};
 use rand_distr::{Distribution, StandardNormal};
+
+/// The ChaCha8 keystream of a 32-byte key (D. J. Bernstein's layout: a
+/// 64-bit block counter from 0 in words 12-13, stream 0 in words 14-15),
+/// the words of rand_chacha's `ChaCha8Rng::from_seed(key)` in the same
+/// order (tested). rand_chacha computes four blocks at a time, 256 bytes,
+/// where a key's draw uses 8-16: one block at a time halves the cost of
+/// a keyed normal (85 -> 43 ns measured), which was a tenth of a Monte
+/// Carlo sample of the reference valve.
+#[derive(Clone, Debug)]
+pub struct KeyStream {
+    key: [u32; 8],
+    counter: u64,
+    block: [u32; 16],
+    /// The next word of `block` (16: none left).
+    next: usize,
+}
+
+/// The ChaCha quarter round on words a, b, c, d of `s`.
+#[inline(always)]
+fn quarter_round(s: &mut [u32; 16], a: usize, b: usize, c: usize, d: usize) {
+    s[a] = s[a].wrapping_add(s[b]);
+    s[d] = (s[d] ^ s[a]).rotate_left(16);
+    s[c] = s[c].wrapping_add(s[d]);
+    s[b] = (s[b] ^ s[c]).rotate_left(12);
+    s[a] = s[a].wrapping_add(s[b]);
+    s[d] = (s[d] ^ s[a]).rotate_left(8);
+    s[c] = s[c].wrapping_add(s[d]);
+    s[b] = (s[b] ^ s[c]).rotate_left(7);
+}
+
+impl KeyStream {
+    /// The stream of `key` (little-endian words), at its first word.
+    pub fn from_key(key: [u8; 32]) -> Self {
+        let mut k = [0u32; 8];
+        for (w, b) in k.iter_mut().zip(key.chunks_exact(4)) {
+            *w = u32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+        }
+        KeyStream { key: k, counter: 0, block: [0; 16], next: 16 }
+    }
+
+    /// Computes the next block: 8 rounds, then the input added.
+    fn refill(&mut self) {
+        let k = &self.key;
+        let input = [
+            0x6170_7865,
+            0x3320_646e,
+            0x7962_2d32,
+            0x6b20_6574,
+            k[0],
+            k[1],
+            k[2],
+            k[3],
+            k[4],
+            k[5],
+            k[6],
+            k[7],
+            self.counter as u32,
+            (self.counter >> 32) as u32,
+            0,
+            0,
+        ];
+        let mut s = input;
+        for _ in 0..4 {
+            quarter_round(&mut s, 0, 4, 8, 12);
+            quarter_round(&mut s, 1, 5, 9, 13);
+            quarter_round(&mut s, 2, 6, 10, 14);
+            quarter_round(&mut s, 3, 7, 11, 15);
+            quarter_round(&mut s, 0, 5, 10, 15);
+            quarter_round(&mut s, 1, 6, 11, 12);
+            quarter_round(&mut s, 2, 7, 8, 13);
+            quarter_round(&mut s, 3, 4, 9, 14);
+        }
+        for (b, (w, i)) in self.block.iter_mut().zip(s.iter().zip(&input)) {
+            *b = w.wrapping_add(*i);
+        }
+        self.counter = self.counter.wrapping_add(1);
+        self.next = 0;
+    }
+}
+
+impl TryRng for KeyStream {
+    type Error = Infallible;
+
+    #[inline]
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        if self.next >= 16 {
+            self.refill();
+        }
+        let w = self.block[self.next];
+        self.next += 1;
+        Ok(w)
+    }
+
+    /// Two consecutive words, the first the low half (as rand_core's
+    /// block generators do, across a block boundary too).
+    #[inline]
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        let lo = self.try_next_u32()? as u64;
+        let hi = self.try_next_u32()? as u64;
+        Ok(lo | (hi << 32))
+    }
+
+    /// Consecutive words, little-endian (a last partial word is cut).
+    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+        for c in dst.chunks_mut(4) {
+            let w = self.try_next_u32()?.to_le_bytes();
+            c.copy_from_slice(&w[..c.len()]);
+        }
+        Ok(())
+    }
+}
 
 /// FNV-1a 64-bit hash of `s`.
 fn fnv1a(s: &str) -> u64 {
@@ -50,13 +161,18 @@ impl Key {
     }
 
     /// The random stream of this key at sample `index`.
-    pub fn stream(&self, index: u64) -> ChaCha8Rng {
+    pub fn stream(&self, index: u64) -> KeyStream {
+        KeyStream::from_key(self.stream_key(index))
+    }
+
+    /// The 32-byte ChaCha8 key of this key's stream at sample `index`.
+    fn stream_key(&self, index: u64) -> [u8; 32] {
         let words = [self.seed_word, mix(index ^ 0x5151_5151_5151_5151), self.name_word, self.name_seed_word];
         let mut key = [0u8; 32];
         for (k, w) in words.iter().enumerate() {
             key[8 * k..8 * k + 8].copy_from_slice(&w.to_le_bytes());
         }
-        ChaCha8Rng::from_seed(key)
+        key
     }
 
     /// A standard normal draw at sample `index`.
@@ -79,7 +195,7 @@ impl Key {
 }
 
 /// The random stream of one key.
-pub fn stream(seed: u64, index: u64, name: &str) -> ChaCha8Rng {
+pub fn stream(seed: u64, index: u64, name: &str) -> KeyStream {
     Key::new(seed, name).stream(index)
 }
 
@@ -114,6 +230,33 @@ pub fn lognormal_at(m: Real, s: Real, z: Real) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The stream is rand_chacha's `ChaCha8Rng` word for word, through
+    /// several blocks, in 32- and 64-bit draws at even and odd word
+    /// offsets, and its normals are the same numbers.
+    #[test]
+    fn the_stream_is_rand_chachas_chacha8() {
+        use rand_chacha::ChaCha8Rng;
+        use rand_chacha::rand_core::{Rng, SeedableRng};
+        for index in 0..500 {
+            let key = Key::new(index % 7, &format!("chorda {index}/E*"));
+            let seed = key.stream_key(index);
+            let (mut want, mut got) = (ChaCha8Rng::from_seed(seed), key.stream(index));
+            for draw in 0..100 {
+                if draw % 3 == 0 {
+                    assert_eq!(got.try_next_u32().unwrap(), want.next_u32(), "key {index}, draw {draw}");
+                } else {
+                    assert_eq!(got.try_next_u64().unwrap(), want.next_u64(), "key {index}, draw {draw}");
+                }
+            }
+            let (mut a, mut b) = ([0u8; 70], [0u8; 70]);
+            got.try_fill_bytes(&mut a).unwrap();
+            want.fill_bytes(&mut b);
+            assert_eq!(a, b);
+            let z: Real = StandardNormal.sample(&mut ChaCha8Rng::from_seed(seed));
+            assert_eq!(key.normal(index), z);
+        }
+    }
 
     #[test]
     fn keys_are_reproducible_and_distinct() {
