@@ -79,21 +79,12 @@ pub fn atan2(y: Real, x: Real) -> Real {
     if x > 0.0 {
         atan(y / x)
     } else if x < 0.0 {
-        let pi = if y.is_sign_negative() { -PI } else { PI };
-        atan(y / x) + pi
+        atan(y / x) + PI.copysign(y)
+    } else if x == 0.0 && y != 0.0 {
+        FRAC_PI_2.copysign(y)
     } else if x == 0.0 {
-        match (y == 0.0, y.is_sign_negative(), x.is_sign_negative()) {
-            (false, false, _) => FRAC_PI_2,
-            (false, true, _) => -FRAC_PI_2,
-            (true, neg, true) => {
-                if neg {
-                    -PI
-                } else {
-                    PI
-                }
-            }
-            (true, _, false) => y,
-        }
+        // atan2(±0, -0) = ±pi, atan2(±0, +0) = ±0.
+        if x.is_sign_negative() { PI.copysign(y) } else { y }
     } else {
         y.atan2(x)
     }
