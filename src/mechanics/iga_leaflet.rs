@@ -162,6 +162,10 @@ pub struct IgaScratch {
     states: [CurveState; 2],
     pair: Box<PairScratch>,
     nodes: Vec<u32>,
+    /// The Gauss point deepest in the other curve at the last assembly:
+    /// (leaflet, index among its Gauss points, distance d < gap), for the
+    /// line search's contact cut ([`IgaLeaflets::gauss_point_distance`]).
+    pub(super) deepest: Option<(usize, usize, Real)>,
 }
 
 impl IgaScratch {
@@ -176,6 +180,7 @@ impl IgaScratch {
             states: [CurveState::default(), CurveState::default()],
             pair: Box::default(),
             nodes: vec![0; n],
+            deepest: None,
         }
     }
 }
@@ -387,6 +392,7 @@ impl IgaLeaflets {
         }
         let kc = self.contact.kc_per_mm;
         let reach = gap * (1.0 + 1e-9);
+        s.deepest = None;
         for a in 0..2 {
             let b = 1 - a;
             let tab = &self.quad[a];
@@ -399,6 +405,9 @@ impl IgaLeaflets {
                 let m = curve_contact::pair(p, tab.r(k), &self.poly[b], &cl, gap, kc * tab.ds0[k], jac, &mut s.pair);
                 if m == 0 {
                     continue;
+                }
+                if s.deepest.is_none_or(|(_, _, d)| cl.d < d) {
+                    s.deepest = Some((a, k, cl.d));
                 }
                 let fa = tab.first[k];
                 let fb = self.poly[b].elems[cl.element].2;
@@ -441,6 +450,18 @@ impl IgaLeaflets {
             }
         }
         d
+    }
+
+    /// The distance at `x` from Gauss point `k` of leaflet `a` to the
+    /// other curve, mm (`None` when it is farther than `reach`). For the
+    /// line search's contact cut, a few times per solve: it builds the
+    /// other curve's state at `x` afresh.
+    pub fn gauss_point_distance(&self, x: &[Vec2], a: usize, k: usize, reach: Real) -> Option<Real> {
+        let b = 1 - a;
+        let mut state = CurveState::default();
+        state.update(&self.poly[b], &self.control_points(b, x));
+        let p = self.quad[a].point(k, &self.control_points(a, x));
+        curve_contact::closest_point(&self.poly[b], &state, p, reach).map(|c| c.d)
     }
 
     /// The control points of `side` at `x`.

@@ -605,6 +605,29 @@ impl Network {
         }
     }
 
+    /// The line search's contact cut: when the last assembly (at a trial
+    /// point of a step from `x`) has a node, or a Gauss point of an
+    /// isogeometric leaflet, deepest in the other leaflet at distance
+    /// d1 < g that was outside the gap at `x` (d0 > g), the fraction
+    /// (d0 - g) / (d0 - d1) of the step at which it enters the gap, its
+    /// distance interpolated along the step (clamped to [1/1024, 1/2]);
+    /// `None` otherwise.
+    pub fn contact_entry_cut(&self, x: &[Vec2], ws: &Workspace) -> Option<Real> {
+        let (gap, d0, d1) = if let Some(c) = &self.contact {
+            if ws.clear_pair[0] == u32::MAX || ws.clearance >= c.gap {
+                return None;
+            }
+            let [p, a, b] = ws.clear_pair.map(|v| v as usize);
+            (c.gap, super::results::point_segment_distance(x[p], x[a], x[b]), ws.clearance)
+        } else {
+            let (lf, scratch) = (self.iga.as_deref()?, ws.iga.as_ref()?);
+            let (a, k, d1) = scratch.deepest?;
+            let gap = lf.contact.gap;
+            (gap, lf.gauss_point_distance(x, a, k, 100.0 * gap)?, d1)
+        };
+        (d0 > gap && d1 < gap).then(|| ((d0 - gap) / (d0 - d1)).clamp(1.0 / 1024.0, 0.5))
+    }
+
     /// Changes the contact gap in place (the continuation that separates
     /// leaflets overlapping at rest).
     pub fn set_contact_gap(&mut self, gap: Real) {

@@ -220,23 +220,13 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                 clear_x = clear_trial;
                 break;
             }
-            // A node that was outside the contact gap at x and is deep in
-            // the other leaflet at the trial point (the imbalance grew a
-            // hundredfold: the penalty's force) is cut back to where it
-            // enters the gap, the distance interpolated along the step,
-            // instead of halving the step eight or nine times to get there.
-            let mut factor = 0.5;
-            if phi > 100.0 * phi0
-                && let Some(c) = &net.contact
-                && ws.clear_pair[0] != u32::MAX
-                && clear_trial < c.gap
-            {
-                let [p, a, b] = ws.clear_pair.map(|v| v as usize);
-                let d0 = super::results::point_segment_distance(x[p], x[a], x[b]);
-                if d0 > c.gap {
-                    factor = ((d0 - c.gap) / (d0 - clear_trial)).clamp(1.0 / 1024.0, 0.5);
-                }
-            }
+            // A node (or a Gauss point of an isogeometric leaflet) that was
+            // outside the contact gap at x and is deep in the other leaflet
+            // at the trial point (the imbalance grew a hundredfold: the
+            // penalty's force) is cut back to where it enters the gap, the
+            // distance interpolated along the step, instead of halving the
+            // step four to nine times to get there.
+            let factor = if phi > 100.0 * phi0 { net.contact_entry_cut(x, ws).unwrap_or(0.5) } else { 0.5 };
             alpha *= factor;
             if alpha < s.min_alpha {
                 break;
