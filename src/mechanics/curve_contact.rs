@@ -266,6 +266,34 @@ fn on_element_sq(g1: impl Fn(Real) -> (Real, Real, Real)) -> (Real, Real) {
 /// The closest point of the curve (`pc` in state `cs`) to `s`, if it is
 /// within `reach`.
 pub fn closest_point(pc: &PolyCurve, cs: &CurveState, s: Vec2, reach: Real) -> Option<Closest> {
+    closest_point_among(pc, cs, s, reach, 0..cs.boxes.len())
+}
+
+/// The elements of the curve in state `cs` whose boxes come within
+/// `reach` of the box (`lo`, `hi`), in order, into `out`: every element
+/// that [`closest_point`] could take for a point in that box.
+pub fn elements_near_box(cs: &CurveState, lo: Vec2, hi: Vec2, reach: Real, out: &mut Vec<usize>) {
+    out.clear();
+    for (e, &(l, h)) in cs.boxes.iter().enumerate() {
+        let dx = (l.x - hi.x).max(lo.x - h.x).max(0.0);
+        let dy = (l.y - hi.y).max(lo.y - h.y).max(0.0);
+        if dx * dx + dy * dy <= reach * reach {
+            out.push(e);
+        }
+    }
+}
+
+/// [`closest_point`] over the elements `elems` (in increasing order) only:
+/// the same answer when they include every element whose box is within
+/// `reach` of `s` ([`elements_near_box`] of a box holding `s`), since no
+/// other element can come within the reach.
+pub fn closest_point_among(
+    pc: &PolyCurve,
+    cs: &CurveState,
+    s: Vec2,
+    reach: Real,
+    elems: impl Iterator<Item = usize> + Clone,
+) -> Option<Closest> {
     let (lo, hi) = cs.bbox;
     if s.x < lo.x - reach || s.x > hi.x + reach || s.y < lo.y - reach || s.y > hi.y + reach {
         return None;
@@ -274,7 +302,8 @@ pub fn closest_point(pc: &PolyCurve, cs: &CurveState, s: Vec2, reach: Real) -> O
     let mut cand = [(0.0, 0usize); 64];
     let mut nc = 0;
     let mut overflow = false;
-    for (e, &(l, h)) in cs.boxes.iter().enumerate() {
+    for e in elems.clone() {
+        let (l, h) = cs.boxes[e];
         let dx = (l.x - s.x).max(s.x - h.x).max(0.0);
         let dy = (l.y - s.y).max(s.y - h.y).max(0.0);
         // Squared distances throughout (no square root per box).
@@ -306,7 +335,7 @@ pub fn closest_point(pc: &PolyCurve, cs: &CurveState, s: Vec2, reach: Real) -> O
     }
     if overflow {
         // More candidates than the buffer: try every element.
-        for e in 0..cs.boxes.len() {
+        for e in elems {
             try_element(e, &mut best);
         }
     }

@@ -63,6 +63,9 @@ struct Table {
     first: Vec<usize>,
     /// R then R' of each point, 2 w values.
     r: Vec<Real>,
+    /// For the Gauss points: the first point of each element, and the
+    /// number of points at the end (empty for other tables).
+    starts: Vec<usize>,
 }
 
 impl Table {
@@ -162,6 +165,9 @@ pub struct IgaScratch {
     states: [CurveState; 2],
     pair: Box<PairScratch>,
     nodes: Vec<u32>,
+    /// The other curve's elements near the element whose Gauss points are
+    /// being tested ([`curve_contact::elements_near_box`]).
+    near: Vec<usize>,
     /// The Gauss point deepest in the other curve at the last assembly:
     /// (leaflet, index among its Gauss points, distance d < gap), for the
     /// line search's contact cut ([`IgaLeaflets::gauss_point_distance`]).
@@ -180,6 +186,7 @@ impl IgaScratch {
             states: [CurveState::default(), CurveState::default()],
             pair: Box::default(),
             nodes: vec![0; n],
+            near: Vec::new(),
             deepest: None,
         }
     }
@@ -251,8 +258,13 @@ impl IgaLeaflets {
         let rods = [r0, r1];
         let quad = [0, 1].map(|i| {
             let rod = &rods[i];
-            let pts: Vec<(Real, Real)> = (0..rod.n_elements()).flat_map(|e| rod.element_quadrature(e)).collect();
-            Table::new(rod, pts.into_iter())
+            let mut starts = vec![0];
+            let mut pts: Vec<(Real, Real)> = Vec::new();
+            for e in 0..rod.n_elements() {
+                pts.extend(rod.element_quadrature(e));
+                starts.push(pts.len());
+            }
+            Table { starts, ..Table::new(rod, pts.into_iter()) }
         });
         let samples = [0, 1].map(|i| {
             let rod = &rods[i];
@@ -390,44 +402,72 @@ impl IgaLeaflets {
         for side in 0..2 {
             s.states[side].update(&self.poly[side], &s.q[side]);
         }
-        let kc = self.contact.kc_per_mm;
         let reach = gap * (1.0 + 1e-9);
         s.deepest = None;
         for a in 0..2 {
             let b = 1 - a;
-            let tab = &self.quad[a];
-            let wa = tab.w;
-            for k in 0..tab.len() {
-                let p = tab.point(k, &s.q[a]);
-                let Some(cl) = curve_contact::closest_point(&self.poly[b], &s.states[b], p, reach) else {
-                    continue;
-                };
-                let m = curve_contact::pair(p, tab.r(k), &self.poly[b], &cl, gap, kc * tab.ds0[k], jac, &mut s.pair);
-                if m == 0 {
-                    continue;
-                }
-                if s.deepest.is_none_or(|(_, _, d)| cl.d < d) {
-                    s.deepest = Some((a, k, cl.d));
-                }
-                let fa = tab.first[k];
-                let fb = self.poly[b].elems[cl.element].2;
-                for i in 0..wa {
-                    s.nodes[i] = self.ctrl[a][fa + i];
-                }
-                for j in 0..m - wa {
-                    s.nodes[wa + j] = self.ctrl[b][fb + j];
-                }
-                for i in 0..m {
-                    asm.force_ctrl(s.nodes[i], s.pair.force[i]);
-                }
-                if jac {
-                    let pj = &s.pair.jac;
-                    asm.element_ctrl(&s.nodes[..m], |i, j| {
-                        let b = &pj[i * m + j];
-                        [b[(0, 0)], b[(1, 0)], b[(0, 1)], b[(1, 1)]]
-                    });
+            // Element by element: its Gauss points lie in its box, so only
+            // the other curve's elements near that box can hold their
+            // closest points (none: the points are skipped).
+            for (e, pts) in self.quad[a].starts.windows(2).enumerate() {
+                let (lo, hi) = s.states[a].boxes[e];
+                curve_contact::elements_near_box(&s.states[b], lo, hi, reach, &mut s.near);
+                if !s.near.is_empty() {
+                    for k in pts[0]..pts[1] {
+                        self.contact_point(asm, s, a, k, gap, reach, jac);
+                    }
                 }
             }
+        }
+    }
+
+    /// The contact of Gauss point `k` of leaflet `a` with the other curve
+    /// (its elements `s.near` only), added to the assembly.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn contact_point(
+        &self,
+        asm: &mut super::network::Asm,
+        s: &mut IgaScratch,
+        a: usize,
+        k: usize,
+        gap: Real,
+        reach: Real,
+        jac: bool,
+    ) {
+        let b = 1 - a;
+        let tab = &self.quad[a];
+        let wa = tab.w;
+        let p = tab.point(k, &s.q[a]);
+        let near = s.near.iter().copied();
+        let Some(cl) = curve_contact::closest_point_among(&self.poly[b], &s.states[b], p, reach, near) else {
+            return;
+        };
+        let kw = self.contact.kc_per_mm * tab.ds0[k];
+        let m = curve_contact::pair(p, tab.r(k), &self.poly[b], &cl, gap, kw, jac, &mut s.pair);
+        if m == 0 {
+            return;
+        }
+        if s.deepest.is_none_or(|(_, _, d)| cl.d < d) {
+            s.deepest = Some((a, k, cl.d));
+        }
+        let fa = tab.first[k];
+        let fb = self.poly[b].elems[cl.element].2;
+        for i in 0..wa {
+            s.nodes[i] = self.ctrl[a][fa + i];
+        }
+        for j in 0..m - wa {
+            s.nodes[wa + j] = self.ctrl[b][fb + j];
+        }
+        for i in 0..m {
+            asm.force_ctrl(s.nodes[i], s.pair.force[i]);
+        }
+        if jac {
+            let pj = &s.pair.jac;
+            asm.element_ctrl(&s.nodes[..m], |i, j| {
+                let b = &pj[i * m + j];
+                [b[(0, 0)], b[(1, 0)], b[(0, 1)], b[(1, 1)]]
+            });
         }
     }
 
