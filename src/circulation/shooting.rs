@@ -93,7 +93,7 @@ fn residual(px: &DVector<Real>, x: &DVector<Real>) -> Real {
 /// With `jac0` (the derivative from a coarser grid, say), the iteration
 /// starts from it. The derivative of the map (the expensive part: a period
 /// with its sensitivity) is recomputed only when the last step cut the
-/// residual by less than [`FRESH_RATIO`]; otherwise Broyden's update keeps
+/// residual by less than `FRESH_RATIO`; otherwise Broyden's update keeps
 /// it current from the steps taken (quasi-Newton, superlinear).
 pub fn newton_shooting(
     map: &mut impl PeriodMap,

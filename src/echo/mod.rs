@@ -8,7 +8,7 @@
 //! This module sits before [`crate::case`] in the data flow: it only writes
 //! case text, and checks that text with [`crate::case::parse`] before
 //! handing it over. The geometry is in [`closure`], the rest here, the text
-//! in [`write`]. Every default names its source in [`defaults`] and in the
+//! in [`write`](mod@write). Every default names its source in [`defaults`] and in the
 //! comment the case file carries next to the number.
 
 pub mod closure;

@@ -9,7 +9,7 @@
 //! determinant of ∂x/∂ξ (eq. 16), with Gauss-Legendre points on each knot
 //! span. The thesis's typeset eq. (15) lost some entries in conversion; the
 //! B used here is the standard one of Cottrell, Hughes & Bazilevs (the
-//! thesis's reference [5]). For isotropy B_Aᵀ D B_B reduces, block (i, j),
+//! thesis's reference \[5\]). For isotropy B_Aᵀ D B_B reduces, block (i, j),
 //! to λ ∂_i R_A ∂_j R_B + μ (∂_j R_A ∂_i R_B + δ_ij ∇R_A·∇R_B), which is what
 //! the kernel evaluates (a unit test checks it against B_Aᵀ D B_B).
 //!

@@ -135,7 +135,7 @@ impl KnotVector {
 }
 
 /// The knot span of `u` in a clamped knot vector `knots` of degree `p`
-/// (A2.1, binary search): the i with knots[i] ≤ u < knots[i+1], the last
+/// (A2.1, binary search): the i with `knots[i] ≤ u < knots[i+1]`, the last
 /// non-empty span at the right end, `u` clamped to the domain. Shared with
 /// `geometry::bspline`, which keeps its knots as a plain vector.
 pub fn find_span(knots: &[Real], p: usize, u: Real) -> usize {

@@ -510,7 +510,7 @@ impl IgaLeaflets {
     }
 
     /// Points along each curve at `x` (element ends and
-    /// [`CROSS_SAMPLES`] per element): the polylines of the crossing tests.
+    /// `CROSS_SAMPLES` (4) per element): the polylines of the crossing tests.
     pub fn polylines(&self, x: &[Vec2]) -> [Vec<Vec2>; 2] {
         [0, 1].map(|side| {
             let q = self.control_points(side, x);

@@ -71,7 +71,7 @@ fn atan(t: Real) -> Real {
     if t.is_sign_negative() { -r } else { r }
 }
 
-/// atan2(y, x) in (-pi, pi] from [`atan`], with the C library's signs at
+/// atan2(y, x) in (-pi, pi] from `atan` (Cephes), with the C library's signs at
 /// x = 0 and y = ±0.
 #[inline]
 pub fn atan2(y: Real, x: Real) -> Real {

@@ -14,7 +14,7 @@
 //! - [`search`]: the whole plan: enumeration, optimisation, folding, risk,
 //!   windows, ranking.
 //! - [`compare`]: given layouts evaluated side by side.
-//! - [`bench`]: the regression record of optimum results.
+//! - [`bench`](mod@bench): the regression record of optimum results.
 
 pub mod bench;
 pub mod compare;

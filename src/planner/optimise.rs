@@ -200,7 +200,7 @@ fn scan(cost: &Cost, bounds: (Real, Real)) -> Vec<Probe> {
 
 /// Optimises the lengths of the evaluator's neochordae within `bounds`,
 /// starting from `start` (one per neochord). `tol` is the plan's length
-/// tolerance (robust evaluation when > 0). One neochord: [`scan`], then
+/// tolerance (robust evaluation when > 0). One neochord: `scan`, then
 /// Brent between the neighbours of the best probe. Several: sequential
 /// quadratic steps ([`super::sqp`]) from two or three starts built from
 /// `start` (the best single-neochord lengths) and the taut lengths.

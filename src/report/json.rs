@@ -314,9 +314,9 @@ pub struct CheckJson {
     pub chordae: Vec<CheckChorda>,
     /// Critical force F* (Table 2, or the suture limit), N.
     pub critical_n: std::collections::BTreeMap<String, Real>,
-    /// The case has a [plan] section.
+    /// The case has a `[plan]` section.
     pub has_plan: bool,
-    /// The case has an [expected] section.
+    /// The case has an `[expected]` section.
     pub has_expected: bool,
     /// Extension: each distance-from-edge node name used in the file
     /// (`PL:edge-4mm`) and the node it maps to; absent when none is used.

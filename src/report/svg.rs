@@ -819,7 +819,7 @@ pub fn force_time_svg(
 }
 
 /// A line chart of several series against time, as [`force_time_svg`] draws
-/// it, with the axis titles given (e.g. "displacement [mm]" for the echo
+/// it, with the axis titles given (e.g. "displacement \[mm\]" for the echo
 /// displacement curves d_n(t)). The optional third field of a series is a
 /// horizontal reference line.
 pub fn line_chart_svg(

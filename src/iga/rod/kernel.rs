@@ -47,7 +47,7 @@ pub struct PointRef {
 pub struct HessianBlocks {
     /// ∂²f/∂a² (symmetric): [xx, xy, yy].
     pub aa: [Real; 3],
-    /// ∂²f/∂a∂b: ab[i][j] = ∂²f/∂a_i∂b_j.
+    /// ∂²f/∂a∂b: `ab[i][j]` = ∂²f/∂a_i∂b_j.
     pub ab: [[Real; 2]; 2],
     /// ∂²f/∂b² (symmetric): [xx, xy, yy].
     pub bb: [Real; 3],

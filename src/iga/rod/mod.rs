@@ -327,7 +327,7 @@ impl Rod {
     /// The element residual and Jacobian of element `e` at `q` under the
     /// follower line load `follower` (N/mm): `r` (2(p+1) values, x then y
     /// per local control point) and, when given, `k` (row-major
-    /// 2(p+1) × 2(p+1), k[i][j] = ∂r_i/∂q_j) are overwritten. Neither
+    /// 2(p+1) × 2(p+1), `k[i][j]` = ∂r_i/∂q_j) are overwritten. Neither
     /// allocates. Point forces are not included ([`Rod::point_force_into`]).
     pub fn element_into(&self, e: usize, q: &[Vec2], follower: Real, r: &mut [Real], k: Option<&mut [Real]>) {
         self.element_into_scaled(e, q, follower, 1.0, r, k);
