@@ -345,3 +345,47 @@ fn a_stalled_continuation_is_bounded() {
     assert!(it < 1500, "{it} Newton iterations");
     assert!(v["frames"].as_array().is_none_or(|f| f.is_empty()), "{v}");
 }
+
+/// The finest meshes a case may have converge to the same valve: at degree
+/// 5 and 6 on 200 elements the bending stiffness per control point (p/h)⁴
+/// puts the round-off floor of the force imbalance above 1e-10 N, where
+/// Newton stalls; before the floor was part of the convergence test
+/// (`newton::roundoff_floor`), regurgitation-pl ended there in a false
+/// flail verdict and the reference valve as not converged.
+#[test]
+fn the_finest_high_degree_meshes_converge_to_the_same_valve() {
+    for name in ["regurgitation-pl.toml", "intact.toml"] {
+        let c = case::load(&problems().join(name)).unwrap();
+        let reference = discretisation::answer(&with_iga(&c, IgaMesh { degree: 3, elements: [150, 120] })).unwrap();
+        let peak = reference.chorda_forces.iter().fold(0.0f64, |m, v| m.max(*v));
+        for degree in [5, 6] {
+            let fine = discretisation::answer(&with_iga(&c, IgaMesh { degree, elements: [200, 200] }))
+                .unwrap_or_else(|e| panic!("{name}, degree {degree} on 200 elements: {e}"));
+            for (got, want) in fine.chorda_forces.iter().zip(&reference.chorda_forces) {
+                assert!((got - want).abs() < 1e-3 * peak, "{name}, degree {degree}: {got} vs {want}");
+            }
+            assert!((fine.coaptation_mm - reference.coaptation_mm).abs() < 0.01, "{name}, degree {degree}");
+        }
+    }
+}
+
+/// The round-off floor is far below the tolerance for the link chain and
+/// the usual meshes, so their solves are those of a fixed 1e-10 N.
+#[test]
+fn the_roundoff_floor_is_below_the_tolerance_on_usual_meshes() {
+    use chordplan::mechanics::newton::roundoff_floor;
+    for net in [Network::build(&intact(), Mode::Mechanical), iga_net(3, [20, 16]), iga_net(3, [40, 32])] {
+        let mut ws = Workspace::new(&net);
+        net.assemble(&net.ref_pos, 0.0, true, &mut ws);
+        assert!(ws.factor_regularised());
+        let span = net.free_nodes.iter().map(|&g| net.ref_pos[g as usize].abs().max()).fold(0.0, f64::max);
+        let floor = roundoff_floor(ws.diag_scale, span);
+        assert!(floor > 0.0 && floor < 1e-11, "{} unknowns: floor {floor:e} N", net.n_unknowns());
+    }
+    let net = iga_net(6, [200, 200]);
+    let mut ws = Workspace::new(&net);
+    net.assemble(&net.ref_pos, 0.0, true, &mut ws);
+    assert!(ws.factor_regularised());
+    let span = net.free_nodes.iter().map(|&g| net.ref_pos[g as usize].abs().max()).fold(0.0, f64::max);
+    assert!(roundoff_floor(ws.diag_scale, span) > 1e-10, "sextic rods on 200 elements: the floor is above 1e-10 N");
+}

@@ -265,6 +265,10 @@ pub struct Workspace {
     /// it for its first iterations only, so that the final ones are exact
     /// and converge quadratically).
     pub slack_band: bool,
+    /// The largest |J_ii| of the last matrix [`Workspace::factor_regularised`]
+    /// factorised, N/mm (the scale of the round-off floor of Newton's
+    /// convergence test, [`super::newton::roundoff_floor`]).
+    pub diag_scale: Real,
     /// Row swaps of the LU factors in `jac`.
     piv: Vec<usize>,
     /// Bounds of the non-zeros of `jac` (set by the assembly), then of its
@@ -304,6 +308,7 @@ impl Workspace {
             trial: net.ref_pos.clone(),
             saved: net.ref_pos.clone(),
             slack_band: false,
+            diag_scale: 0.0,
             piv: vec![0; n],
             prof: super::lu::Profile::dense(n),
             top: vec![0; n],
@@ -368,6 +373,7 @@ impl Workspace {
         for i in 0..n {
             scale = scale.max(self.jac[(i, i)].abs());
         }
+        self.diag_scale = scale;
         let eps = 1e-12 * scale.max(1e-12);
         for i in 0..n {
             self.jac[(i, i)] -= eps;

@@ -11,7 +11,8 @@ pub const BAND_ITERATIONS: usize = 4;
 #[derive(Clone, Copy, Debug)]
 pub struct NewtonSettings {
     /// Converged when the largest force imbalance at a free node is below
-    /// this, N. Default 1e-10.
+    /// this, N, or below the round-off floor of the assembly when that is
+    /// higher ([`roundoff_floor`]). Default 1e-10.
     pub tol_n: Real,
     /// Iteration limit. Default 60.
     pub max_iter: usize,
@@ -118,12 +119,17 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
     // The residual before the last iteration (for the convergence
     // prediction below).
     let mut res_prev = Real::INFINITY;
+    // The tolerance: tol_n, or the round-off floor once a matrix of this
+    // solve has been factorised and shows it higher (a solve's verdict
+    // depends on its own matrices only, not on the workspace's history).
+    let span = coordinate_span(net, x);
+    let mut tol = s.tol_n;
     // Whether this iteration reuses the factors of the last one (see
     // chord_below_cap), and how many did so in a row.
     let mut reuse = false;
     let mut chords = 0;
     loop {
-        if let Some(done) = verdict(net, x, res, it, s.tol_n, s.max_iter) {
+        if let Some(done) = verdict(net, x, res, it, tol, s.max_iter) {
             return done;
         }
         it += 1;
@@ -133,7 +139,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
         // sensitivities assemble their own), and only if it does not
         // converge after all is the matrix assembled there (one residual
         // evaluation lost).
-        let last = it >= 2 && res * (res / res_prev).powi(2) < 0.01 * s.tol_n;
+        let last = it >= 2 && res * (res / res_prev).powi(2) < 0.01 * tol;
         res_prev = res;
         let phi0 = ws.r.norm_squared();
         ws.dq.copy_from(&ws.r);
@@ -145,6 +151,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             if !ws.factor_regularised() {
                 return NewtonReport { status: NewtonStatus::Singular, iterations: it, residual_n: res };
             }
+            tol = tol.max(roundoff_floor(ws.diag_scale, span));
         }
         let mut dq = std::mem::take(&mut ws.dq);
         ws.solve_factored(dq.as_mut_slice());
@@ -262,7 +269,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
         }
         net.sync(x);
         reuse = accepted && alpha == 1.0 && chord_next && (walk || chords == 0 || res < 0.25 * res_prev);
-        let converged = res < s.tol_n;
+        let converged = res < tol;
         if !jac_ready && !reuse && !converged {
             ws.slack_band = band_next;
             res = net.assemble(x, dp, true, ws);
@@ -481,11 +488,34 @@ fn first_bad(net: &Network, x: &[Vec2]) -> u32 {
     net.free_nodes.first().copied().unwrap_or(0)
 }
 
+/// The round-off floor of the force imbalance, N: ε (the double
+/// precision's) times the largest diagonal stiffness of the Newton matrix
+/// `diag_scale` (N/mm) times the largest coordinate of a free node `span`
+/// (mm). A node's position is only known to ε of its coordinates, and the
+/// residual moves by the stiffness times that: no iterate can get the
+/// imbalance much below this. Measured: finely meshed isogeometric leaflets
+/// of high degree, whose bending stiffness per control point grows as
+/// (p/h)⁴, stall at a tenth of it (regurgitation-pl with quintic rods on
+/// 200 elements: diagonal 5.6e5 N/mm, coordinates to 15 mm, floor 1.9e-9 N,
+/// Newton stalls at 1.7e-10 N), where a test against 1e-10 N alone never
+/// ends and the solve wandered into a false flail verdict. For the link
+/// chain and the usual meshes it is far below 1e-10 N (the reference
+/// valve's links: 2e-12 N), so the tolerance is unchanged there.
+pub fn roundoff_floor(diag_scale: Real, span: Real) -> Real {
+    Real::EPSILON * diag_scale * span
+}
+
+/// The largest coordinate (absolute) of a free node at `x`, mm.
+fn coordinate_span(net: &Network, x: &[Vec2]) -> Real {
+    net.free_nodes.iter().map(|&g| x[g as usize].abs().max()).fold(0.0, Real::max)
+}
+
 /// Settings of [`pseudo_transient`].
 #[derive(Clone, Copy, Debug)]
 pub struct PtcSettings {
     /// Converged when the largest force imbalance at a free node is below
-    /// this, N. Default 1e-10.
+    /// this, N, or below the round-off floor ([`roundoff_floor`], from the
+    /// first matrix of the walk) when that is higher. Default 1e-10.
     pub tol_n: Real,
     /// Step limit. Default 400.
     pub max_iter: usize,
@@ -539,8 +569,9 @@ pub fn pseudo_transient(
     let dmax = 1e6 * scale;
     let mut delta = scale;
     let mut it = 0;
+    let tol = s.tol_n.max(roundoff_floor(scale, coordinate_span(net, x)));
     loop {
-        if let Some(done) = verdict(net, x, res, it, s.tol_n, s.max_iter) {
+        if let Some(done) = verdict(net, x, res, it, tol, s.max_iter) {
             return done;
         }
         it += 1;
