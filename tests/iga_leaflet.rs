@@ -313,12 +313,14 @@ fn check_does_not_refine_past_the_element_limit() {
     assert!(d.get("max_rel_force_error").is_none());
 }
 
-/// A continuation that stalls gives up within its work bound: sextic rods
-/// on 200 elements of the reference valve (at the limits) do not converge,
-/// and the solve reports `not_converged` after a few hundred Newton
-/// iterations (it spent 5 700, 24 s, before the bound), exit 1, no forces.
+/// The reference valve at the limits of a case (sextic rods on 200
+/// elements, 800 unknowns) from the CLI: converged at the round-off floor,
+/// exit 0, with its forces. (This case once stalled: Newton could not get
+/// below 1e-10 N there, and the continuation spent 5 700 iterations, 24 s,
+/// halving its step; the work bound of a continuation came from it and is
+/// tested on its own in `mechanics::mechanical`.)
 #[test]
-fn a_stalled_continuation_is_bounded() {
+fn the_reference_valve_at_the_element_limit_converges_from_the_cli() {
     let dir = scratch("iga_stall");
     let text = std::fs::read_to_string(problems().join("intact-iga.toml")).unwrap();
     let big: String = text
@@ -339,11 +341,18 @@ fn a_stalled_continuation_is_bounded() {
     std::fs::write(&path, big).unwrap();
     let o = run(&["simulate", path.to_str().unwrap(), "--json", "-"]);
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    assert_eq!(v["status"], "not_converged", "{v}");
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(v["status"], "converged", "{v}");
     let it = v["iterations"].as_u64().unwrap();
-    assert!(it < 1500, "{it} Newton iterations");
-    assert!(v["frames"].as_array().is_none_or(|f| f.is_empty()), "{v}");
+    assert!(it < 100, "{it} Newton iterations");
+    let f = &v["frames"][0];
+    assert!(f["residual_n"].as_f64().unwrap() < 1e-8);
+    let forces = chorda_forces(f);
+    let fine = discretisation::answer(&with_iga(&intact(), IgaMesh { degree: 4, elements: [80, 64] })).unwrap();
+    let peak = fine.chorda_forces.iter().fold(0.0f64, |m, v| m.max(*v));
+    for ((name, got), want) in forces.iter().zip(&fine.chorda_forces) {
+        assert!((got - want).abs() < 0.01 * peak, "{name}: {got} vs {want}");
+    }
 }
 
 /// The finest meshes a case may have converge to the same valve: at degree

@@ -25,9 +25,12 @@ const WARM_MAX_ITER: usize = 40;
 /// flops: Newton iterations times n³/3 for n unknowns, at least
 /// [`MIN_MARCH_ITERATIONS`] iterations. A stalled continuation of an
 /// isogeometric valve at the element limit (800 unknowns, 4 ms an
-/// iteration) spent 5 700 iterations (24 s) halving its step; this bounds
-/// it to about 2 s. The link chain's networks are small enough (and its
-/// factorisation banded) that the bound is far above anything they reach.
+/// iteration) spent 5 700 iterations (24 s) halving its step (that one, the
+/// reference valve on sextic rods, stalled at the round-off floor of the
+/// imbalance, which Newton's test now accepts: it converges in 20); this
+/// bounds such a stall to about 2 s. The link chain's networks are small
+/// enough (and its factorisation banded) that the bound is far above
+/// anything they reach.
 const MARCH_FLOPS: Real = 1e11;
 /// Fewest Newton iterations a continuation may always spend.
 const MIN_MARCH_ITERATIONS: usize = 500;
@@ -925,4 +928,47 @@ fn resolve_warm_from(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace
     let mut r = solve_from_rest(net, x, dp, ws);
     r.iterations += iters;
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A continuation whose every step fails (`per_call` Newton iterations
+    /// each) on `nodes` free nodes: the steps it tried and the iterations
+    /// it spent.
+    fn stalled_march(nodes: usize, per_call: usize) -> (usize, usize) {
+        let net = Network::build(
+            &crate::case::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/intact.toml")).unwrap(),
+            Mode::Mechanical,
+        );
+        let mut ws = Workspace::new(&net);
+        let free: Vec<u32> = (0..nodes as u32).collect();
+        let mut x = vec![Vec2::zeros(); nodes];
+        let mut calls = 0;
+        let mut solve = |_: &mut [Vec2], _: Real, _: &mut Workspace, _: &mut dyn FnMut(&[Vec2])| {
+            calls += 1;
+            newton::NewtonReport { status: NewtonStatus::MaxIterations, iterations: per_call, residual_n: 1.0 }
+        };
+        let r = march(&net, &free, &mut x, &mut ws, &mut solve, None, None);
+        let Err((status, iters, _, lam, _)) = r else { panic!("a march of failing steps succeeded") };
+        assert_eq!(status, NewtonStatus::MaxIterations);
+        assert_eq!(lam, 0.0);
+        (calls, iters)
+    }
+
+    #[test]
+    fn a_stalled_continuation_gives_up_within_its_work_bound() {
+        // 800 unknowns (an isogeometric valve at the element limit): the
+        // budget is 1e11 / (800³/3) = 585 iterations, so three failed steps
+        // of 200 iterations end it, not the thirteen halvings to MIN_STEP.
+        assert_eq!(stalled_march(400, 200), (3, 600));
+        // A link chain's 40 unknowns: the budget is far above, and the march
+        // ends when its step falls below MIN_STEP (1/4096: 13 halvings).
+        assert_eq!(stalled_march(20, 200), (13, 2600));
+        // At least MIN_MARCH_ITERATIONS, however large the network.
+        let (calls, iters) = stalled_march(2000, 100);
+        assert_eq!((calls, iters), (6, 600));
+        assert!(iters > MIN_MARCH_ITERATIONS);
+    }
 }
