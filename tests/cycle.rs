@@ -299,3 +299,25 @@ fn a_track_on_the_free_edge_moves_the_edge_node() {
     assert_eq!(by_alias, run(&track("PL:8")));
     assert_ne!(by_alias, run(&base));
 }
+
+/// A cycle whose step fails for good gives up without repeating its work:
+/// the reference valve on isogeometric leaflets (40/32 elements) with a
+/// posterior leaflet point moved to x = 0 (a fuzzed case, seed 1214 case
+/// 20150) has no equilibrium at 55 ms. Each split half of the failing step
+/// that ends at 55 ms tried the path from rest again, 4 800 iterations
+/// each: 43 788 iterations, 11 s. A path from rest that failed for a step
+/// is not repeated for the halves that end at the same time.
+#[test]
+fn a_failing_cycle_step_does_not_repeat_its_path_from_rest() {
+    let dir = scratch("cycle_fail");
+    let text = std::fs::read_to_string(problems().join("intact-iga.toml")).unwrap();
+    assert!(text.contains("[8.371, -0.843]"));
+    let path = dir.join("spike.toml");
+    std::fs::write(&path, text.replace("[8.371, -0.843]", "[0.0, -0.843]")).unwrap();
+    let o = run(&["simulate", "--cycle", path.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["status"], "not_converged", "{}", v["detail"]);
+    let it = v["iterations"].as_u64().unwrap();
+    assert!(it < 25_000, "{it} Newton iterations before giving up");
+}

@@ -255,6 +255,10 @@ struct Runner<'a> {
     /// Chordae that reached F* while others gave way (the fade of the last
     /// [`Runner::give_way`]), with their force there, N.
     crossed: Vec<(usize, Real)>,
+    /// The end time of the last step whose path from rest failed
+    /// ([`Runner::advance`]): its split halves that end there do not try it
+    /// again.
+    rest_failed_at: Option<Real>,
 }
 
 impl Runner<'_> {
@@ -278,13 +282,19 @@ impl Runner<'_> {
         let start = self.x.clone();
         let mut rep = newton::solve(&self.net, &mut self.x, dp1, &NewtonSettings::default(), &mut self.ws);
         self.iterations += rep.iterations;
-        if rep.status != NewtonStatus::Converged && self.net.mode == Mode::Mechanical {
+        if rep.status != NewtonStatus::Converged && self.net.mode == Mode::Mechanical && self.rest_failed_at != Some(t1)
+        {
             // The static path from rest to this step's pressure: at the
             // onset of systole the previous state is the one at zero
             // pressure, where a leaflet whose chordae are slack hangs on a
             // zero-stiffness mode, and Newton crawls from it under the first
             // small pressures; the load continuation from the (moved)
-            // reference geometry does not.
+            // reference geometry does not. Once it has failed for a step,
+            // the halves of that step that end at the same time (the same
+            // pressure and motion: the same path, its viscoelastic step
+            // aside) do not repeat it: a fuzzed valve on 40/32 isogeometric
+            // elements spent 7 such paths of 4 800 iterations each, 9 of
+            // its 11 s, before its step failed.
             self.rest_at_step(&start);
             let r = mechanical::solve_from_rest(&self.net, &mut self.x, dp1, &mut self.ws);
             self.iterations += r.iterations;
@@ -295,6 +305,7 @@ impl Runner<'_> {
                     residual_n: r.residual_n,
                 };
             } else {
+                self.rest_failed_at = Some(t1);
                 self.x.copy_from_slice(&start);
             }
         }
@@ -652,6 +663,7 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
         residual: 0.0,
         prestep: (Vec::new(), Vec::new(), Energy::default()),
         crossed: Vec::new(),
+        rest_failed_at: None,
     };
     let period = case.slice.period_s;
     let nsteps = (period / settings.dt_s).round().max(1.0) as usize;
