@@ -6,7 +6,10 @@
 //! paper stopped at the first rupture).
 //!
 //! Each step is solved quasi-statically by Newton, warm-started from the
-//! previous step; a step that fails is split in halves (up to 6 times).
+//! previous step, then if need be by the static path from rest to the
+//! step's pressure and by short careful steps; a step that still fails is
+//! split in halves (up to 6 times), and the halves that end where a path
+//! from rest already failed do not try it again.
 //! At t = 0 the chordae are at zero stress (the paper's assumption) with
 //! their arms relaxed.
 
