@@ -275,12 +275,19 @@ pub fn closest_point(pc: &PolyCurve, cs: &CurveState, s: Vec2, reach: Real) -> O
 pub fn elements_near_box(cs: &CurveState, lo: Vec2, hi: Vec2, reach: Real, out: &mut Vec<usize>) {
     out.clear();
     for (e, &(l, h)) in cs.boxes.iter().enumerate() {
-        let dx = (l.x - hi.x).max(lo.x - h.x).max(0.0);
-        let dy = (l.y - hi.y).max(lo.y - h.y).max(0.0);
-        if dx * dx + dy * dy <= reach * reach {
+        if box_gap_squared((l, h), (lo, hi)) <= reach * reach {
             out.push(e);
         }
     }
+}
+
+/// The squared distance between two boxes (min, max), 0 when they meet; a
+/// point is the box (p, p).
+#[inline(always)]
+fn box_gap_squared(a: (Vec2, Vec2), b: (Vec2, Vec2)) -> Real {
+    let dx = (a.0.x - b.1.x).max(b.0.x - a.1.x).max(0.0);
+    let dy = (a.0.y - b.1.y).max(b.0.y - a.1.y).max(0.0);
+    dx * dx + dy * dy
 }
 
 /// [`closest_point`] over the elements `elems` (in increasing order) only:
@@ -303,11 +310,8 @@ pub fn closest_point_among(
     let mut nc = 0;
     let mut overflow = false;
     for e in elems.clone() {
-        let (l, h) = cs.boxes[e];
-        let dx = (l.x - s.x).max(s.x - h.x).max(0.0);
-        let dy = (l.y - s.y).max(s.y - h.y).max(0.0);
         // Squared distances throughout (no square root per box).
-        let bd = dx * dx + dy * dy;
+        let bd = box_gap_squared(cs.boxes[e], (s, s));
         if bd > reach * reach {
             continue;
         }
@@ -454,8 +458,8 @@ mod tests {
     use super::*;
     use crate::iga::rod::RodSection;
 
-    /// A wavy cubic (and quartic) rod: its control points moved off the
-    /// straight line.
+    /// A wavy rod of `degree` on `elements` elements: a straight one's
+    /// control points moved off the line.
     fn wavy(degree: usize, elements: usize) -> (Rod, Vec<Vec2>) {
         let rod = Rod::straight(
             Vec2::zeros(),

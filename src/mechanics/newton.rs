@@ -500,7 +500,7 @@ fn first_bad(net: &Network, x: &[Vec2]) -> u32 {
 /// Newton stalls at 1.7e-10 N), where a test against 1e-10 N alone never
 /// ends and the solve wandered into a false flail verdict. For the link
 /// chain and the usual meshes it is far below 1e-10 N (the reference
-/// valve's links: 2e-12 N), so the tolerance is unchanged there.
+/// valve's links at equilibrium: 7e-13 N), so the tolerance is unchanged there.
 pub fn roundoff_floor(diag_scale: Real, span: Real) -> Real {
     Real::EPSILON * diag_scale * span
 }
