@@ -380,59 +380,78 @@ impl Rod {
         let want_k = k.is_some();
         // Block (i, j) row-major: [xx, xy, yx, yy].
         let mut ke = [[[0.0; 4]; W]; W];
-        for qi in el.quad.clone() {
-            let t = &self.table[3 * W * qi..3 * W * (qi + 1)];
-            let mut r1 = [0.0; W];
-            let mut r2 = [0.0; W];
-            r1.copy_from_slice(&t[W..2 * W]);
-            r2.copy_from_slice(&t[2 * W..3 * W]);
-            let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
-            for j in 0..W {
-                a[0] += r1[j] * qe[j].x;
-                a[1] += r1[j] * qe[j].y;
-                b[0] += r2[j] * qe[j].x;
-                b[1] += r2[j] * qe[j].y;
-            }
-            let (_, g, hb) = point_energy_blocks(&self.quad[qi].rf, a, b, want_k);
-            // Internal force: -∂U/∂q_i = -(R_i' f_a + R_i'' f_b).
-            let wq = self.quad[qi].weight * stiffness;
-            for i in 0..W {
-                re[i][0] -= wq * (r1[i] * g[0] + r2[i] * g[2]);
-                re[i][1] -= wq * (r1[i] * g[1] + r2[i] * g[3]);
-            }
-            if want_k {
-                // The internal part is Bᵀ H B with B the rows (R', R'')
-                // per coordinate: T_j = H B_j (4 x 2) once per j, from the
-                // Hessian's blocks, then the 2 x 2 block (i, j) =
-                // R_i' T_j[a] + R_i'' T_j[b], accumulated for j >= i only
-                // (H is symmetric) and mirrored after the last point.
-                let [axx, axy, ayy] = hb.aa;
-                let [bxx, bxy, byy] = hb.bb;
-                let ab = hb.ab;
-                let mut tj = [[0.0; 8]; W];
+        // The Gauss points in chunks of W (one chunk at the default p + 1
+        // points): per point the basis rows and T_j = H B_j; then each
+        // block is accumulated over the chunk's points in a register, in
+        // the order of the points, the same sums as point by point.
+        let mut r1s = [[0.0; W]; W];
+        let mut r2s = [[0.0; W]; W];
+        let mut tjs = [[[0.0; 8]; W]; W];
+        let mut start = el.quad.start;
+        while start < el.quad.end {
+            let end = (start + W).min(el.quad.end);
+            for (m, qi) in (start..end).enumerate() {
+                let t = &self.table[3 * W * qi..3 * W * (qi + 1)];
+                let r1 = &mut r1s[m];
+                let r2 = &mut r2s[m];
+                r1.copy_from_slice(&t[W..2 * W]);
+                r2.copy_from_slice(&t[2 * W..3 * W]);
+                let (mut a, mut b) = ([0.0; 2], [0.0; 2]);
                 for j in 0..W {
-                    let (p1, p2) = (wq * r1[j], wq * r2[j]);
-                    tj[j] = [
-                        p1 * axx + p2 * ab[0][0],
-                        p1 * axy + p2 * ab[0][1],
-                        p1 * axy + p2 * ab[1][0],
-                        p1 * ayy + p2 * ab[1][1],
-                        p1 * ab[0][0] + p2 * bxx,
-                        p1 * ab[1][0] + p2 * bxy,
-                        p1 * ab[0][1] + p2 * bxy,
-                        p1 * ab[1][1] + p2 * byy,
-                    ];
+                    a[0] += r1[j] * qe[j].x;
+                    a[1] += r1[j] * qe[j].y;
+                    b[0] += r2[j] * qe[j].x;
+                    b[1] += r2[j] * qe[j].y;
                 }
+                let (_, g, hb) = point_energy_blocks(&self.quad[qi].rf, a, b, want_k);
+                // Internal force: -∂U/∂q_i = -(R_i' f_a + R_i'' f_b).
+                let wq = self.quad[qi].weight * stiffness;
                 for i in 0..W {
-                    let (a1, a2) = (r1[i], r2[i]);
-                    for j in i..W {
-                        let t = &tj[j];
-                        for (c, kb) in ke[i][j].iter_mut().enumerate() {
-                            *kb -= a1 * t[c] + a2 * t[4 + c];
-                        }
+                    re[i][0] -= wq * (r1[i] * g[0] + r2[i] * g[2]);
+                    re[i][1] -= wq * (r1[i] * g[1] + r2[i] * g[3]);
+                }
+                if want_k {
+                    // The internal part is Bᵀ H B with B the rows (R', R'')
+                    // per coordinate: T_j = H B_j (4 x 2) once per j, from
+                    // the Hessian's blocks, then the 2 x 2 block (i, j) =
+                    // R_i' T_j[a] + R_i'' T_j[b], accumulated for j >= i
+                    // only (H is symmetric) and mirrored after the last
+                    // point.
+                    let [axx, axy, ayy] = hb.aa;
+                    let [bxx, bxy, byy] = hb.bb;
+                    let ab = hb.ab;
+                    for j in 0..W {
+                        let (p1, p2) = (wq * r1[j], wq * r2[j]);
+                        tjs[m][j] = [
+                            p1 * axx + p2 * ab[0][0],
+                            p1 * axy + p2 * ab[0][1],
+                            p1 * axy + p2 * ab[1][0],
+                            p1 * ayy + p2 * ab[1][1],
+                            p1 * ab[0][0] + p2 * bxx,
+                            p1 * ab[1][0] + p2 * bxy,
+                            p1 * ab[0][1] + p2 * bxy,
+                            p1 * ab[1][1] + p2 * byy,
+                        ];
                     }
                 }
             }
+            if want_k {
+                let nq = end - start;
+                for i in 0..W {
+                    for j in i..W {
+                        let mut kb = ke[i][j];
+                        for m in 0..nq {
+                            let (a1, a2) = (r1s[m][i], r2s[m][i]);
+                            let t = &tjs[m][j];
+                            for c in 0..4 {
+                                kb[c] -= a1 * t[c] + a2 * t[4 + c];
+                            }
+                        }
+                        ke[i][j] = kb;
+                    }
+                }
+            }
+            start = end;
         }
         // Follower load: +q R_i perp(x'), perp(a) = (-a_y, a_x) = |a| n,
         // integrated once per element: Σ_j q G_ij perp(q_j).
