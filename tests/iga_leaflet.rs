@@ -398,3 +398,60 @@ fn the_roundoff_floor_is_below_the_tolerance_on_usual_meshes() {
     let span = net.free_nodes.iter().map(|&g| net.ref_pos[g as usize].abs().max()).fold(0.0, f64::max);
     assert!(roundoff_floor(ws.diag_scale, span) > 1e-10, "sextic rods on 200 elements: the floor is above 1e-10 N");
 }
+
+/// The early matrix of a solve from rest (`Workspace::early_contact`)
+/// differs from the exact Jacobian by the contact's rotation of the normal
+/// only: a
+/// negative tangential stiffness, so the early stiffness K = -J is the
+/// exact one plus a positive semidefinite part, and the residual is the
+/// same.
+#[test]
+fn the_early_contact_matrix_leaves_out_only_the_normals_rotation() {
+    let net = iga_net(3, [10, 8]);
+    let mut x = net.ref_pos.clone();
+    let iga = net.iga.as_ref().unwrap();
+    let pl = iga.ctrl[1].clone();
+    for &g in &pl[pl.len() / 2..] {
+        x[g as usize].x -= 0.5;
+    }
+    net.sync(&mut x);
+    let dp = 110.0 * chordplan::MMHG_TO_N_PER_MM2;
+    let mut ws = Workspace::new(&net);
+    net.assemble(&x, dp, true, &mut ws);
+    let (exact, r_exact) = (ws.jac.clone(), ws.r.clone());
+    ws.early_contact = true;
+    net.assemble(&x, dp, true, &mut ws);
+    let (early, r_early) = (ws.jac.clone(), ws.r.clone());
+    assert_eq!(r_exact, r_early, "the residual does not depend on the matrix");
+    // K_early - K_exact = J_exact - J_early.
+    let diff = &exact - &early;
+    let sym = (&diff + diff.transpose()) * 0.5;
+    let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let largest = diff.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(largest > 1e-6 * scale, "the matrices should differ where points are in contact: {largest:e}");
+    let eig = sym.symmetric_eigen().eigenvalues;
+    let lowest = eig.iter().fold(f64::INFINITY, |m, &v| m.min(v));
+    assert!(lowest > -1e-9 * scale, "the early matrix removes a negative stiffness only: eigenvalue {lowest:e}");
+}
+
+/// With that matrix in its first iterations the reference valve's cubic
+/// 20/16 rods reach their equilibrium from rest in 7 Newton iterations (10
+/// with the exact matrix throughout, which swings the coapting free edges
+/// 1.4 mm off and back),
+/// and it is the equilibrium that pseudo-transient continuation, a
+/// different path, reaches from rest.
+#[test]
+fn the_reference_valve_rods_solve_from_rest_in_seven_iterations() {
+    use chordplan::mechanics::{mechanical, newton};
+    let net = iga_net(3, [20, 16]);
+    let dp = intact().pressure.peak_mmhg * chordplan::MMHG_TO_N_PER_MM2;
+    let mut ws = Workspace::new(&net);
+    let mut x = net.ref_pos.clone();
+    let r = mechanical::solve_from_rest(&net, &mut x, dp, &mut ws);
+    assert!(r.status.is_converged() && r.iterations <= 7, "{r:?}");
+    let mut y = net.ref_pos.clone();
+    let p = newton::pseudo_transient(&net, &mut y, dp, &newton::PtcSettings::default(), &mut ws, &mut |_| false);
+    assert_eq!(p.status, newton::NewtonStatus::Converged, "{p:?}");
+    let dx = x.iter().zip(&y).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+    assert!(dx < 1e-8, "the two paths end {dx:e} mm apart");
+}

@@ -386,6 +386,16 @@ impl Default for PairScratch {
 /// then B's element's p + 1) in `ps.force`, and with `jacobian` the blocks
 /// ∂r_k/∂q_l in `ps.jac` (row-major, m × m, m the number of points).
 /// Returns the number m of points, 0 when not in contact.
+///
+/// The exact Jacobian has three parts: the normal stiffness k ∂d ∂dᵀ, the
+/// sliding of the closest point along B (positive), and the rotation of
+/// the normal, -k (g - d)/d τ τᵀ in the stiffness: a negative tangential
+/// stiffness, like a compressed spring's, which grows without bound as a
+/// point is driven deep into the gap (d -> 0). `rotation` false leaves
+/// that last part out (a matrix for the first Newton iterations only,
+/// [`super::newton::BAND_ITERATIONS`]: the force is unchanged, so the
+/// equilibrium is the same and the final iterations, with the exact
+/// matrix, converge quadratically).
 #[allow(clippy::too_many_arguments)]
 pub fn pair(
     s: Vec2,
@@ -395,6 +405,7 @@ pub fn pair(
     gap: Real,
     kw: Real,
     jacobian: bool,
+    rotation: bool,
     ps: &mut PairScratch,
 ) -> usize {
     let d = cl.d;
@@ -434,7 +445,7 @@ pub fn pair(
                 ps.pvec[wa + j] = -n * ps.dnb[j] + tau * (ps.nb[j] * tt / d);
             }
         }
-        let c_t = pen / d;
+        let c_t = if rotation { pen / d } else { 0.0 };
         let c_p = if moving { pen / phi_vv } else { 0.0 };
         for k in 0..m {
             for l in 0..m {

@@ -361,8 +361,17 @@ impl IgaLeaflets {
     }
 
     /// Adds the rods (stretching, bending, follower pressure `dp` N/mm²)
-    /// and the contact of the curves to the assembly.
-    pub(super) fn assemble(&self, x: &[Vec2], dp: Real, asm: &mut super::network::Asm, s: &mut IgaScratch) {
+    /// and the contact of the curves to the assembly; with `early` the
+    /// contact's matrix leaves out the rotation of the normal (the first
+    /// Newton iterations' matrix, [`curve_contact::pair`]).
+    pub(super) fn assemble(
+        &self,
+        x: &[Vec2],
+        dp: Real,
+        asm: &mut super::network::Asm,
+        s: &mut IgaScratch,
+        early: bool,
+    ) {
         self.gather(x, s);
         let jac = asm.has_jacobian();
         for side in 0..2 {
@@ -394,11 +403,19 @@ impl IgaLeaflets {
                 }
             }
         }
-        self.contact_assemble(asm, s, self.contact.gap, jac);
+        self.contact_assemble(asm, s, self.contact.gap, jac, !early);
     }
 
-    /// The penalty contact of the curves at the Gauss points of each.
-    fn contact_assemble(&self, asm: &mut super::network::Asm, s: &mut IgaScratch, gap: Real, jac: bool) {
+    /// The penalty contact of the curves at the Gauss points of each (the
+    /// matrix with the normal's rotation when `rotation`).
+    fn contact_assemble(
+        &self,
+        asm: &mut super::network::Asm,
+        s: &mut IgaScratch,
+        gap: Real,
+        jac: bool,
+        rotation: bool,
+    ) {
         for side in 0..2 {
             s.states[side].update(&self.poly[side], &s.q[side]);
         }
@@ -414,7 +431,7 @@ impl IgaLeaflets {
                 curve_contact::elements_near_box(&s.states[b], lo, hi, reach, &mut s.near);
                 if !s.near.is_empty() {
                     for k in pts[0]..pts[1] {
-                        self.contact_point(asm, s, a, k, gap, reach, jac);
+                        self.contact_point(asm, s, a, k, gap, reach, jac, rotation);
                     }
                 }
             }
@@ -434,6 +451,7 @@ impl IgaLeaflets {
         gap: Real,
         reach: Real,
         jac: bool,
+        rotation: bool,
     ) {
         let b = 1 - a;
         let tab = &self.quad[a];
@@ -444,7 +462,7 @@ impl IgaLeaflets {
             return;
         };
         let kw = self.contact.kc_per_mm * tab.ds0[k];
-        let m = curve_contact::pair(p, tab.r(k), &self.poly[b], &cl, gap, kw, jac, &mut s.pair);
+        let m = curve_contact::pair(p, tab.r(k), &self.poly[b], &cl, gap, kw, jac, rotation, &mut s.pair);
         if m == 0 {
             return;
         }

@@ -366,8 +366,11 @@ fn from_rest(
     if net.iga.is_some() {
         // Chord steps made the isogeometric leaflets' solve slower (intact,
         // cubic 40/32 elements: 731 -> 1 236 µs): their first attempt is
-        // the conservative one.
-        return (from_rest_with(net, x, dp, ws, rec, start, &settings()), true);
+        // the conservative one. The contact's early matrix takes the
+        // reference valve's cubic 20/16 rods from 10 iterations to 7
+        // (newton::BAND_ITERATIONS).
+        let s = NewtonSettings { early_contact: true, ..settings() };
+        return (from_rest_with(net, x, dp, ws, rec, start, &s), true);
     }
     let x0 = x.to_vec();
     let fast = from_rest_with(net, x, dp, ws, rec.as_deref_mut(), start, &fast_settings());

@@ -265,6 +265,11 @@ pub struct Workspace {
     /// it for its first iterations only, so that the final ones are exact
     /// and converge quadratically).
     pub slack_band: bool,
+    /// Assemble the isogeometric contact's matrix without the rotation of
+    /// its normal ([`super::curve_contact::pair`]; the residual is the
+    /// same). Newton sets it for the first iterations of a solve from rest
+    /// only ([`super::newton::NewtonSettings::early_contact`]).
+    pub early_contact: bool,
     /// The largest |J_ii| of the last matrix [`Workspace::factor_regularised`]
     /// factorised, N/mm (the scale of the round-off floor of Newton's
     /// convergence test, [`super::newton::roundoff_floor`]).
@@ -308,6 +313,7 @@ impl Workspace {
             trial: net.ref_pos.clone(),
             saved: net.ref_pos.clone(),
             slack_band: false,
+            early_contact: false,
             diag_scale: 0.0,
             piv: vec![0; n],
             prof: super::lu::Profile::dense(n),
@@ -785,6 +791,7 @@ impl Network {
     /// the largest force imbalance at a free node, N.
     pub fn assemble(&self, x: &[Vec2], dp: Real, jacobian: bool, ws: &mut Workspace) -> Real {
         let ws_band = ws.slack_band;
+        let ws_early = ws.early_contact;
         ws.r.as_mut_slice().fill(0.0);
         let n = ws.r.len();
         if jacobian {
@@ -938,7 +945,7 @@ impl Network {
             ws.clearance = Real::INFINITY;
         }
         if let (Some(lf), Some(scratch)) = (self.iga.as_deref(), ws.iga.as_mut()) {
-            lf.assemble(x, dp, &mut asm, scratch);
+            lf.assemble(x, dp, &mut asm, scratch, jacobian && ws_early);
         }
         if jacobian {
             ws.prof.finish();

@@ -4,7 +4,17 @@
 use super::network::{FIXED, Network, Workspace};
 use crate::{Real, Vec2};
 
-/// Newton iterations that use the slack band in their matrix.
+/// Newton iterations whose matrix is the early one: the chordae's slack
+/// band ([`Workspace::slack_band`]), and in a solve from rest
+/// ([`NewtonSettings::early_contact`]) the isogeometric contact without
+/// the rotation of its normal. The latter is
+/// a negative tangential stiffness where a Gauss point is deep in the
+/// other leaflet, as the fitted curves' overlap at rest leaves them after
+/// the first steps; in the exact matrix it turns the sliding of the two
+/// coapting free edges into a mode of negative stiffness (reference valve,
+/// cubic 20/16 elements, after two iterations: -0.0055 N/mm, +0.048 at
+/// the equilibrium), along which Newton then steps 1.4 mm away from an
+/// equilibrium 0.06 mm off and takes four iterations to return.
 pub const BAND_ITERATIONS: usize = 4;
 
 /// Settings of one Newton solve.
@@ -34,6 +44,13 @@ pub struct NewtonSettings {
     /// factors (at most three in a row, and only while each such step
     /// lowers the imbalance fourfold). Default 0: never.
     pub chord_below_residual_n: Real,
+    /// The first [`BAND_ITERATIONS`] matrices with the isogeometric
+    /// contact's early tangent, without the rotation of its normal
+    /// ([`Workspace::early_contact`]): for a solve from rest, whose first
+    /// steps leave Gauss points deep in the other leaflet. Default false
+    /// (a warm start is near its equilibrium, where the exact matrix
+    /// converges quadratically from the first iteration).
+    pub early_contact: bool,
 }
 
 impl Default for NewtonSettings {
@@ -46,6 +63,7 @@ impl Default for NewtonSettings {
             max_nonmonotone: 3,
             chord_below_cap: 0.0,
             chord_below_residual_n: 0.0,
+            early_contact: false,
         }
     }
 }
@@ -106,9 +124,11 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
     ws.fit(net);
     let n = net.n_unknowns();
     ws.slack_band = true;
+    ws.early_contact = s.early_contact;
     observe(x);
     let mut res = net.assemble(x, dp, true, ws);
     ws.slack_band = false;
+    ws.early_contact = false;
     // The clearance of the leaflets at x (Workspace::clearance).
     let mut clear_x = ws.clearance;
     if n == 0 {
@@ -193,9 +213,11 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             let full = alpha == 1.0;
             let with_jac = full && !last && !chord_next;
             ws.slack_band = band_next;
+            ws.early_contact = band_next && s.early_contact;
             observe(&trial);
             let r_trial = net.assemble(&trial, dp, with_jac, ws);
             ws.slack_band = false;
+            ws.early_contact = false;
             ws.trial = trial;
             let clear_trial = ws.clearance;
             // No node moves farther than this.
@@ -272,8 +294,10 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
         let converged = res < tol;
         if !jac_ready && !reuse && !converged {
             ws.slack_band = band_next;
+            ws.early_contact = band_next && s.early_contact;
             res = net.assemble(x, dp, true, ws);
             ws.slack_band = false;
+            ws.early_contact = false;
             clear_x = ws.clearance;
         }
     }
