@@ -498,12 +498,24 @@ impl IgaLeaflets {
             states[side].update(&self.poly[side], &q[side]);
         }
         let mut d = Real::INFINITY;
+        let mut near = Vec::new();
         for a in 0..2 {
             let b = 1 - a;
-            for k in 0..self.quad[a].len() {
-                let p = self.quad[a].point(k, &q[a]);
-                if let Some(cl) = curve_contact::closest_point(&self.poly[b], &states[b], p, reach) {
-                    d = d.min(cl.d);
+            // Element by element, as in the assembly: only the other
+            // curve's elements near an element's box can hold the closest
+            // points of its Gauss points.
+            for (e, pts) in self.quad[a].starts.windows(2).enumerate() {
+                let (lo, hi) = states[a].boxes[e];
+                curve_contact::elements_near_box(&states[b], lo, hi, reach, &mut near);
+                if near.is_empty() {
+                    continue;
+                }
+                for k in pts[0]..pts[1] {
+                    let p = self.quad[a].point(k, &q[a]);
+                    let cands = near.iter().copied();
+                    if let Some(cl) = curve_contact::closest_point_among(&self.poly[b], &states[b], p, reach, cands) {
+                        d = d.min(cl.d);
+                    }
                 }
             }
         }

@@ -317,11 +317,35 @@ pub fn crosses(net: &Network, x0: &[Vec2], x1: &[Vec2]) -> bool {
 
 /// The sampled curves of [`crosses`] for isogeometric leaflets, at the
 /// start and the end of a step (kept in the workspace: no allocation per
-/// trial point).
+/// trial point), with the positions they were sampled at: the start of a
+/// step is sampled once for all its trial points, and an accepted trial
+/// point's curves are the next step's start.
 #[derive(Clone, Debug, Default)]
 pub struct CrossScratch {
     p0: [Vec<Vec2>; 2],
     p1: [Vec<Vec2>; 2],
+    at0: Vec<Vec2>,
+    at1: Vec<Vec2>,
+}
+
+impl CrossScratch {
+    /// Samples the curves at the start `x0` (unless they are those of the
+    /// last start or end) and the end `x1` of a step.
+    fn sample(&mut self, iga: &super::iga_leaflet::IgaLeaflets, x0: &[Vec2], x1: &[Vec2]) {
+        if self.at0.as_slice() != x0 {
+            if self.at1.as_slice() == x0 {
+                std::mem::swap(&mut self.p0, &mut self.p1);
+                std::mem::swap(&mut self.at0, &mut self.at1);
+            } else {
+                iga.polylines_into(x0, &mut self.p0);
+                self.at0.clear();
+                self.at0.extend_from_slice(x0);
+            }
+        }
+        iga.polylines_into(x1, &mut self.p1);
+        self.at1.clear();
+        self.at1.extend_from_slice(x1);
+    }
 }
 
 /// [`crosses_in`] for a step that moves no node by more than `moved` mm
@@ -359,8 +383,7 @@ pub fn crosses_within(
 /// [`crosses`] with its scratch.
 pub fn crosses_in(net: &Network, x0: &[Vec2], x1: &[Vec2], cs: &mut CrossScratch) -> bool {
     if let Some(iga) = &net.iga {
-        iga.polylines_into(x0, &mut cs.p0);
-        iga.polylines_into(x1, &mut cs.p1);
+        cs.sample(iga, x0, x1);
         return polylines_cross_on_step(&cs.p0, &cs.p1);
     }
     let Some(c) = &net.contact else { return false };
