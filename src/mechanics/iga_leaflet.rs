@@ -492,6 +492,19 @@ impl IgaLeaflets {
     /// The smallest distance at `x` from a Gauss point of one leaflet to
     /// the other curve, mm (infinity when none is within `reach`).
     pub fn clearance(&self, x: &[Vec2], reach: Real) -> Real {
+        self.clearance_until(x, reach, Real::NEG_INFINITY)
+    }
+
+    /// Whether a Gauss point of one leaflet is closer than `limit` to the
+    /// other curve at `x` ([`IgaLeaflets::clearance`] below `limit`, the
+    /// search stopped at the first such point).
+    pub fn closer_than(&self, x: &[Vec2], limit: Real) -> bool {
+        self.clearance_until(x, limit, limit) < limit
+    }
+
+    /// [`IgaLeaflets::clearance`], returning as soon as a distance below
+    /// `stop` is found.
+    fn clearance_until(&self, x: &[Vec2], reach: Real, stop: Real) -> Real {
         let q = [self.control_points(0, x), self.control_points(1, x)];
         let mut states = [CurveState::default(), CurveState::default()];
         for side in 0..2 {
@@ -515,6 +528,9 @@ impl IgaLeaflets {
                     let cands = near.iter().copied();
                     if let Some(cl) = curve_contact::closest_point_among(&self.poly[b], &states[b], p, reach, cands) {
                         d = d.min(cl.d);
+                        if d < stop {
+                            return d;
+                        }
                     }
                 }
             }

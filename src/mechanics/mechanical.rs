@@ -410,36 +410,47 @@ fn from_rest_with(
         };
     }
     let s = *s;
-    if let Some(gap) = net.contact_gap() {
-        let clearance = contact_clearance(net, x);
-        if clearance < gap * (1.0 - 1e-9) {
-            let mut work = net.clone();
-            let (g0, g1) = (clearance * (1.0 - 1e-6), gap);
-            let free = work.free_nodes.clone();
-            let r = march(
-                net,
-                &free,
-                x,
-                ws,
-                &mut |x, lam, ws, obs| {
-                    work.set_contact_gap(g0 + (g1 - g0) * lam);
-                    newton::solve_observed(&work, x, dp * lam, &s, ws, obs)
-                },
-                rec,
-                start,
-            );
-            return match r {
-                Ok((iters, res)) => accept(net, x, iters, res, "continuation"),
-                Err((st, iters, res, lam, _)) => {
-                    let what = format!(
-                        "continuation (pressure and contact gap, the leaflets overlapping at rest: clearance \
-                         {clearance:.3} mm, gap {g1:.3} mm) stalled at {:.1} %",
-                        100.0 * lam
-                    );
-                    failure(net, x, ws.dq.as_slice(), &st, iters, res, &what)
+    if let Some(gap) = net.contact_gap()
+        && clearance_below(net, x, gap * (1.0 - 1e-9))
+    {
+        // The clearance at rest and the network with the gap between it
+        // and the case's gap are needed for the steps short of the full
+        // pressure only: the first step, usually the only one, is the
+        // case's own network at its gap.
+        let rest = x.to_vec();
+        let g1 = gap;
+        let mut clearance = None;
+        let mut work: Option<Network> = None;
+        let r = march(
+            net,
+            &net.free_nodes,
+            x,
+            ws,
+            &mut |x, lam, ws, obs| {
+                if lam == 1.0 {
+                    return newton::solve_observed(net, x, dp, &s, ws, obs);
                 }
-            };
-        }
+                let c = *clearance.get_or_insert_with(|| contact_clearance(net, &rest));
+                let g0 = c * (1.0 - 1e-6);
+                let w = work.get_or_insert_with(|| net.clone());
+                w.set_contact_gap(g0 + (g1 - g0) * lam);
+                newton::solve_observed(w, x, dp * lam, &s, ws, obs)
+            },
+            rec,
+            start,
+        );
+        return match r {
+            Ok((iters, res)) => accept(net, x, iters, res, "continuation"),
+            Err((st, iters, res, lam, _)) => {
+                let clearance = clearance.unwrap_or_else(|| contact_clearance(net, &rest));
+                let what = format!(
+                    "continuation (pressure and contact gap, the leaflets overlapping at rest: clearance \
+                     {clearance:.3} mm, gap {g1:.3} mm) stalled at {:.1} %",
+                    100.0 * lam
+                );
+                failure(net, x, ws.dq.as_slice(), &st, iters, res, &what)
+            }
+        };
     }
     let r = march(
         net,
@@ -712,12 +723,30 @@ pub fn contact_clearance(net: &Network, x: &[Vec2]) -> Real {
     if let Some(iga) = &net.iga {
         return iga.clearance(x, iga.contact.gap);
     }
+    link_clearance_until(net, x, Real::NEG_INFINITY)
+}
+
+/// Whether [`contact_clearance`] at `x` is below `limit` (the search
+/// stopped at the first pair closer than that).
+fn clearance_below(net: &Network, x: &[Vec2], limit: Real) -> bool {
+    if let Some(iga) = &net.iga {
+        return iga.closer_than(x, limit);
+    }
+    link_clearance_until(net, x, limit) < limit
+}
+
+/// [`contact_clearance`] of the link chain, returning as soon as a
+/// distance below `stop` is found.
+fn link_clearance_until(net: &Network, x: &[Vec2], stop: Real) -> Real {
     let Some(c) = &net.contact else { return Real::INFINITY };
     let mut d = Real::INFINITY;
     for side in 0..2 {
         for &p in &c.chains[side][1..] {
             for w in c.chains[1 - side].windows(2) {
                 d = d.min(super::results::point_segment_distance(x[p as usize], x[w[0] as usize], x[w[1] as usize]));
+                if d < stop {
+                    return d;
+                }
             }
         }
     }
