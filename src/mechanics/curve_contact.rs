@@ -392,10 +392,10 @@ impl Default for PairScratch {
 /// the normal, -k (g - d)/d τ τᵀ in the stiffness: a negative tangential
 /// stiffness, like a compressed spring's, which grows without bound as a
 /// point is driven deep into the gap (d -> 0). `rotation` false leaves
-/// that last part out (a matrix for the first Newton iterations only,
-/// [`super::newton::BAND_ITERATIONS`]: the force is unchanged, so the
-/// equilibrium is the same and the final iterations, with the exact
-/// matrix, converge quadratically).
+/// that last part out (a matrix for the first Newton iterations of a
+/// solve from rest only, [`super::newton::BAND_ITERATIONS`]: the force is
+/// unchanged, so the equilibrium is the same and the final iterations,
+/// with the exact matrix, converge quadratically).
 #[allow(clippy::too_many_arguments)]
 pub fn pair(
     s: Vec2,

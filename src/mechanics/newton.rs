@@ -7,14 +7,16 @@ use crate::{Real, Vec2};
 /// Newton iterations whose matrix is the early one: the chordae's slack
 /// band ([`Workspace::slack_band`]), and in a solve from rest
 /// ([`NewtonSettings::early_contact`]) the isogeometric contact without
-/// the rotation of its normal. The latter is
-/// a negative tangential stiffness where a Gauss point is deep in the
-/// other leaflet, as the fitted curves' overlap at rest leaves them after
-/// the first steps; in the exact matrix it turns the sliding of the two
-/// coapting free edges into a mode of negative stiffness (reference valve,
-/// cubic 20/16 elements, after two iterations: -0.0055 N/mm, +0.048 at
-/// the equilibrium), along which Newton then steps 1.4 mm away from an
-/// equilibrium 0.06 mm off and takes four iterations to return.
+/// the rotation of its normal. The latter is a negative tangential
+/// stiffness k (g - d)/d at each Gauss point inside the gap, a fair part of
+/// the penalty stiffness k where the fitted curves' overlap at rest leaves
+/// them after the first steps ((g - d)/d up to about 1), and far above the
+/// bending stiffness that holds the sliding of the two coapting free edges:
+/// in the exact matrix that sliding becomes a mode of negative stiffness
+/// (reference valve, cubic 20/16 elements, after two iterations:
+/// -0.0055 N/mm, +0.048 at the equilibrium), along which Newton then steps
+/// 1.4 mm away from an equilibrium 0.06 mm off and takes four iterations
+/// to return.
 pub const BAND_ITERATIONS: usize = 4;
 
 /// Settings of one Newton solve.
@@ -47,7 +49,7 @@ pub struct NewtonSettings {
     /// The first [`BAND_ITERATIONS`] matrices with the isogeometric
     /// contact's early tangent, without the rotation of its normal
     /// ([`Workspace::early_contact`]): for a solve from rest, whose first
-    /// steps leave Gauss points deep in the other leaflet. Default false
+    /// steps leave Gauss points inside the gap. Default false
     /// (a warm start is near its equilibrium, where the exact matrix
     /// converges quadratically from the first iteration).
     pub early_contact: bool,
@@ -123,12 +125,10 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
 ) -> NewtonReport {
     ws.fit(net);
     let n = net.n_unknowns();
-    ws.slack_band = true;
-    ws.early_contact = s.early_contact;
+    early_matrix(ws, true, s);
     observe(x);
     let mut res = net.assemble(x, dp, true, ws);
-    ws.slack_band = false;
-    ws.early_contact = false;
+    early_matrix(ws, false, s);
     // The clearance of the leaflets at x (Workspace::clearance).
     let mut clear_x = ws.clearance;
     if n == 0 {
@@ -212,12 +212,10 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             let trial = std::mem::take(&mut ws.trial);
             let full = alpha == 1.0;
             let with_jac = full && !last && !chord_next;
-            ws.slack_band = band_next;
-            ws.early_contact = band_next && s.early_contact;
+            early_matrix(ws, band_next, s);
             observe(&trial);
             let r_trial = net.assemble(&trial, dp, with_jac, ws);
-            ws.slack_band = false;
-            ws.early_contact = false;
+            early_matrix(ws, false, s);
             ws.trial = trial;
             let clear_trial = ws.clearance;
             // No node moves farther than this.
@@ -293,14 +291,20 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
         reuse = accepted && alpha == 1.0 && chord_next && (walk || chords == 0 || res < 0.25 * res_prev);
         let converged = res < tol;
         if !jac_ready && !reuse && !converged {
-            ws.slack_band = band_next;
-            ws.early_contact = band_next && s.early_contact;
+            early_matrix(ws, band_next, s);
             res = net.assemble(x, dp, true, ws);
-            ws.slack_band = false;
-            ws.early_contact = false;
+            early_matrix(ws, false, s);
             clear_x = ws.clearance;
         }
     }
+}
+
+/// Sets the workspace to assemble the early matrix of the first
+/// [`BAND_ITERATIONS`] (`on`) or the exact one: the chordae's slack band,
+/// and the contact without its normal's rotation where `s` asks for it.
+fn early_matrix(ws: &mut Workspace, on: bool, s: &NewtonSettings) {
+    ws.slack_band = on;
+    ws.early_contact = on && s.early_contact;
 }
 
 /// Whether moving from `x0` to `x1` makes a leaflet node pass through a
