@@ -10,9 +10,10 @@
 # folder: examples/snapshot-outputs.sh BIN OUT more/*.toml
 # For each case it runs check, simulate (mechanical and kinematic, with
 # --risk), simulate --cycle, plan, compare, report and circulation, keeping
-# stdout, stderr, the exit code and every file written. Timings that the
-# programs print are the only thing that may differ between runs; they are
-# masked (`<time>`).
+# stdout, stderr, the exit code and every file written. Timings are the only
+# thing that may differ between runs; they are masked (`<time>`): any
+# "N s" / "N ms" in stdout and stderr, `"elapsed_s": N` in JSON and
+# "solves in N s" in pages.
 set -uo pipefail
 bin=$(realpath "$1")
 out=$2
@@ -37,6 +38,10 @@ neochordae = [{ anchor = "PMP", attach = "PL:6", length_mm = 17.0 },
 TOML
 
 mask() { sed -E 's/[0-9]+(\.[0-9]+)? ?(ms|s|µs|us)\b/<time>/g' "$1" > "$1.m" && mv "$1.m" "$1"; }
+mask_files() { # the timings inside the files a run wrote
+  find "$1" -type f ! -name '*.stdout' ! -name '*.stderr' -print0 |
+    xargs -0 -r sed -E -i 's/"elapsed_s": ?[-+0-9.eE]+/"elapsed_s": <time>/g; s/ solves in [0-9]+(\.[0-9]+)? s\b/ solves in <time>/g'
+}
 
 run() { # name, then the command's arguments; files go to $d
   local name=$1; shift
@@ -57,9 +62,11 @@ for c in "${cases[@]}"; do
   run compare compare "$c" "$layouts" --risk --json compare.json
   run report report "$c" -o report.html --samples 100 --seed 3
   run circulation circulation "$c" --json circulation.json --csv circulation-csv --svg circulation.svg
+  mask_files "$d"
 done
 # The circulation without a case (the reference parameters) and the sweep.
 d="$out/_circulation"
 mkdir -p "$d"
 run reference circulation --json reference.json
 run sweep circulation --sweep --json sweep.json
+mask_files "$d"

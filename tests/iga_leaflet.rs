@@ -9,6 +9,7 @@ mod common;
 use chordplan::Vec2;
 use chordplan::case::{self, Case, IgaMesh};
 use chordplan::mechanics::discretisation::{self, with_iga};
+use chordplan::mechanics::leaflets::IgaLeaflets;
 use chordplan::mechanics::network::{Mode, Network, Workspace};
 use common::*;
 use proptest::prelude::*;
@@ -95,7 +96,7 @@ proptest! {
     ) {
         let net = iga_net(p, [10, 8]);
         let mut x = displaced(&net, &d);
-        let iga = net.iga.as_ref().unwrap();
+        let iga = net.leaflets.as_any().downcast_ref::<IgaLeaflets>().unwrap();
         let pl = iga.ctrl[1].clone();
         for &g in &pl[pl.len() / 2..] {
             x[g as usize].x -= push;
@@ -114,7 +115,7 @@ proptest! {
 fn pushed_leaflets_are_in_contact() {
     let net = iga_net(3, [10, 8]);
     let mut x = net.ref_pos.clone();
-    let iga = net.iga.as_ref().unwrap();
+    let iga = net.leaflets.as_any().downcast_ref::<IgaLeaflets>().unwrap();
     let gap = iga.contact.gap;
     let before = iga.clearance(&x, 10.0 * gap);
     let pl = iga.ctrl[1].clone();
@@ -409,7 +410,7 @@ fn the_roundoff_floor_is_below_the_tolerance_on_usual_meshes() {
 fn the_early_contact_matrix_leaves_out_only_the_normals_rotation() {
     let net = iga_net(3, [10, 8]);
     let mut x = net.ref_pos.clone();
-    let iga = net.iga.as_ref().unwrap();
+    let iga = net.leaflets.as_any().downcast_ref::<IgaLeaflets>().unwrap();
     let pl = iga.ctrl[1].clone();
     for &g in &pl[pl.len() / 2..] {
         x[g as usize].x -= 0.5;

@@ -7,6 +7,7 @@ mod common;
 use chordplan::Vec2;
 use chordplan::case;
 use chordplan::mechanics::kernels;
+use chordplan::mechanics::leaflets::LinkChain;
 use chordplan::mechanics::network::{Mode, Network, Workspace};
 use proptest::prelude::*;
 
@@ -80,7 +81,7 @@ proptest! {
             let g = net.node(&format!("PL:{k}")).unwrap() as usize;
             x[g].x -= push;
         }
-        let cn = net.contact.as_ref().unwrap();
+        let cn = net.leaflets.as_any().downcast_ref::<LinkChain>().unwrap().contact.as_ref().unwrap();
         let mut active = 0;
         for &p in &cn.chains[1][1..] {
             for w in cn.chains[0].windows(2) {
@@ -147,7 +148,7 @@ proptest! {
 fn active_set(net: &Network, x: &[Vec2]) -> Vec<bool> {
     let mut v: Vec<bool> =
         net.segments.iter().map(|s| s.active && (x[s.b as usize] - x[s.a as usize]).norm() >= s.rest).collect();
-    let c = net.contact.as_ref().unwrap();
+    let c = net.leaflets.as_any().downcast_ref::<LinkChain>().unwrap().contact.as_ref().unwrap();
     for side in 0..2 {
         for &p in &c.chains[side][1..] {
             for w in c.chains[1 - side].windows(2) {

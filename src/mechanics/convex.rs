@@ -25,9 +25,7 @@ pub struct ConvexReport {
 
 /// Whether every active segment with a free end is linear elastic.
 pub fn applies(net: &Network) -> bool {
-    net.links.is_empty()
-        && net.iga.is_none()
-        && net.segments.iter().all(|s| !s.active || s.law.linear_stiffness().is_some())
+    !net.leaflets.is_mechanical() && net.segments.iter().all(|s| !s.active || s.law.linear_stiffness().is_some())
 }
 
 /// Solves the SOCP; on success writes the free nodes of `x`. Returns `None`

@@ -18,7 +18,7 @@ use super::network::{FIXED, Mode, Network, ViscoStep, Workspace, visco_params};
 use super::newton::{self, NewtonReport, NewtonSettings, NewtonStatus};
 use super::results::{self, Frame};
 use super::{SolveReport, Status};
-use crate::case::{Case, Side};
+use crate::case::Case;
 use crate::circulation::{Waveform, WaveformError};
 use crate::geometry::track::{Track2, TrackError};
 use crate::tissue::five_element::{self, ArmState};
@@ -185,25 +185,9 @@ impl Motion {
 /// Pressure forces on every leaflet node at `x` (N), as the mechanical
 /// assembly applies them: dp w l along each link's atrial normal, half to
 /// each end. Used for the work of the pressure in both modes.
-fn pressure_forces(net: &Network, case: &Case, x: &[Vec2], dp: Real, out: &mut Vec<(u32, Vec2)>) {
+fn pressure_forces(net: &Network, x: &[Vec2], dp: Real, out: &mut Vec<(u32, Vec2)>) {
     out.clear();
-    if let Some(iga) = &net.iga {
-        iga.pressure_forces(x, dp, out);
-        return;
-    }
-    let hx = [x[net.leaflet_nodes[0][0] as usize].x, x[net.leaflet_nodes[1][0] as usize].x];
-    let w = case.slice.width_mm;
-    for side in Side::BOTH {
-        let i = side as usize;
-        let sign = super::network::atrial_normal_sign(hx, side);
-        let nodes = &net.leaflet_nodes[i];
-        for wn in nodes.windows(2) {
-            let d = x[wn[1] as usize] - x[wn[0] as usize];
-            let f = Vec2::new(-d.y, d.x) * (0.5 * dp * w * sign);
-            out.push((wn[0], f));
-            out.push((wn[1], f));
-        }
-    }
+    net.leaflets.pressure_forces(x, dp, out);
 }
 
 /// A rupture is located when the crossing chorda's force is within this
@@ -240,8 +224,7 @@ fn overload_except(net: &Network, forces: &[Real], skip: &[usize]) -> (Real, Opt
     best
 }
 
-struct Runner<'a> {
-    case: &'a Case,
+struct Runner {
     net: Network,
     ws: Workspace,
     motion: Motion,
@@ -264,7 +247,7 @@ struct Runner<'a> {
     rest_failed_at: Option<Real>,
 }
 
-impl Runner<'_> {
+impl Runner {
     fn dp(&self, t: Real) -> Real {
         match self.net.mode {
             Mode::Mechanical => self.wave.at(t) * MMHG_TO_N_PER_MM2,
@@ -374,8 +357,8 @@ impl Runner<'_> {
         let dp1r = self.wave.at(t1) * MMHG_TO_N_PER_MM2;
         let mut pf0 = std::mem::take(&mut self.pf0);
         let mut pf1 = std::mem::take(&mut self.pf1);
-        pressure_forces(&self.net, self.case, x0, dp0, &mut pf0);
-        pressure_forces(&self.net, self.case, &self.x, dp1r, &mut pf1);
+        pressure_forces(&self.net, x0, dp0, &mut pf0);
+        pressure_forces(&self.net, &self.x, dp1r, &mut pf1);
         for ((g, f0), (_, f1)) in pf0.iter().zip(&pf1) {
             let d = self.x[*g as usize] - x0[*g as usize];
             self.energy.work_pressure_mj += 0.5 * (f0 + f1).dot(&d);
@@ -652,7 +635,6 @@ pub fn run(case: &Case, mode: Mode, settings: &CycleSettings) -> Result<CycleRes
     let ws = Workspace::new(&net);
     let nseg = net.segments.len();
     let mut r = Runner {
-        case,
         x: net.ref_pos.clone(),
         net,
         ws,

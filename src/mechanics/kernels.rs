@@ -193,6 +193,14 @@ pub fn contact(p: Vec2, a: Vec2, b: Vec2, gap: Real, kc: Real, jacobian: bool) -
     Some((f, k))
 }
 
+/// Distance from `p` to the segment a-b.
+pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
+    let e = b - a;
+    let ee = e.norm_squared();
+    let s = if ee > 0.0 { ((p - a).dot(&e) / ee).clamp(0.0, 1.0) } else { 0.0 };
+    (p - a - e * s).norm()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

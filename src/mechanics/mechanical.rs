@@ -59,34 +59,7 @@ pub fn unheld_leaflet(net: &Network) -> Option<String> {
 
 /// The joint folded most beyond [`FLAIL_FOLD_RAD`], if any.
 pub fn folded_joint(net: &Network, x: &[Vec2]) -> Option<String> {
-    if let Some(iga) = &net.iga {
-        // The station polyline's joints (the link chain's joints at the
-        // same points).
-        return iga
-            .folded_station(&net.leaflet_nodes, x, FLAIL_FOLD_RAD)
-            .map(|(side, k)| net.names[net.leaflet_nodes[side][k] as usize].clone());
-    }
-    let mut worst: Option<(Real, u32)> = None;
-    for b in &net.bends {
-        let u = x[b.i as usize] - x[b.a as usize];
-        let v = x[b.b as usize] - x[b.i as usize];
-        let (c, d) = (u.x * v.y - u.y * v.x, u.dot(&v));
-        // |phi - phi0| > pi/2 only where cos(phi - phi0) < 0, i.e.
-        // d cos(phi0) + c sin(phi0) < 0 (times |u||v|): the angle itself
-        // only for those (with a margin, so the test is the same as before).
-        if d * b.cs0.0 + c * b.cs0.1 > 1e-9 * u.norm() * v.norm() {
-            continue;
-        }
-        let phi = c.atan2(d);
-        let mut d = (phi - b.phi0).abs();
-        if d > std::f64::consts::PI {
-            d = std::f64::consts::TAU - d;
-        }
-        if d > FLAIL_FOLD_RAD && worst.is_none_or(|(w, _)| d > w) {
-            worst = Some((d, b.i));
-        }
-    }
-    worst.map(|(_, g)| net.names[g as usize].clone())
+    net.leaflets.folded_joint(x, FLAIL_FOLD_RAD).map(|g| net.names[g as usize].clone())
 }
 
 /// The free edge of a leaflet whose last link has turned by more than 90
@@ -270,11 +243,7 @@ pub fn flail_by_step(net: &Network, dq: &[Real]) -> Option<String> {
     let from = unsupported_from(net);
     for side in 0..2 {
         let nodes = &net.leaflet_nodes[side];
-        let distal = match (&net.iga, from[side]) {
-            (Some(iga), Some(f)) => iga.ctrl_beyond(side, f - 1).contains(&g),
-            (None, Some(f)) => nodes[f..].contains(&g),
-            _ => false,
-        };
+        let distal = from[side].is_some_and(|f| net.leaflets.distal_unknowns(side, f).contains(&g));
         if distal {
             return Some(net.names[*nodes.last().unwrap() as usize].clone());
         }
@@ -288,30 +257,7 @@ pub fn flail_by_step(net: &Network, dq: &[Real]) -> Option<String> {
 /// hinge end (the annulus is not modelled as a wall): such a state balances
 /// but is not a valve.
 pub fn crossing_links(net: &Network, x: &[Vec2]) -> Option<String> {
-    if let Some(iga) = &net.iga {
-        // The curves, sampled; named by the stations around the crossing.
-        let p = iga.polylines(x);
-        let (i, j) = newton::first_crossing(&p[0], &p[1])?;
-        let name = |side: usize, k: usize| {
-            let u = iga.sample_u(side, k);
-            let st = &iga.stations[side];
-            let s = st.iter().rposition(|&v| v <= u).unwrap_or(0).min(st.len().saturating_sub(2));
-            let n = |g: u32| net.names[g as usize].clone();
-            format!("{}-{}", n(net.leaflet_nodes[side][s]), n(net.leaflet_nodes[side][s + 1]))
-        };
-        return Some(format!("{} / {}", name(0, i), name(1, j)));
-    }
-    let [al, pl] = &net.leaflet_nodes;
-    for a in al.windows(2) {
-        for b in pl.windows(2) {
-            let (p0, p1, q0, q1) = (x[a[0] as usize], x[a[1] as usize], x[b[0] as usize], x[b[1] as usize]);
-            if newton::segments_intersect(p0, p1, q0, q1) {
-                let n = |g: u32| net.names[g as usize].as_str();
-                return Some(format!("{}-{} / {}-{}", n(a[0]), n(a[1]), n(b[0]), n(b[1])));
-            }
-        }
-    }
-    None
+    net.leaflets.crossing(x, &net.names)
 }
 
 /// Checks a converged state: a flail part (folded joint, everted edge) is
@@ -363,13 +309,14 @@ fn from_rest(
     mut rec: Option<&mut Recorder>,
     start: Option<MarchState>,
 ) -> (SolveReport, bool) {
-    if net.iga.is_some() {
-        // Chord steps made the isogeometric leaflets' solve slower (intact,
-        // cubic 40/32 elements: 731 -> 1 236 µs): their first attempt is
-        // the conservative one. The contact's early matrix takes the
-        // reference valve's cubic 20/16 rods from 10 iterations to 7
-        // (newton::BAND_ITERATIONS).
-        let s = NewtonSettings { early_contact: true, ..settings() };
+    let hints = net.leaflets.solve_hints();
+    if !hints.chord_steps {
+        // A model that chord steps slow down (the isogeometric leaflets,
+        // intact, cubic 40/32 elements: 731 -> 1 236 µs): its first attempt
+        // is the conservative one, with the contact's early matrix where
+        // the model asks for it (the reference valve's cubic 20/16 rods:
+        // 10 iterations -> 7, newton::BAND_ITERATIONS).
+        let s = NewtonSettings { early_contact: hints.early_contact, ..settings() };
         return (from_rest_with(net, x, dp, ws, rec, start, &s), true);
     }
     let x0 = x.to_vec();
@@ -720,37 +667,13 @@ pub fn solve_from_base(net: &Network, base: &BasePath, x: &mut [Vec2], dp: Real,
 /// The smallest distance at `x` from a leaflet node (hinge excluded) to a
 /// link of the other leaflet, mm (infinity without contact).
 pub fn contact_clearance(net: &Network, x: &[Vec2]) -> Real {
-    if let Some(iga) = &net.iga {
-        return iga.clearance(x, iga.contact.gap);
-    }
-    link_clearance_until(net, x, Real::NEG_INFINITY)
+    net.leaflets.clearance(x)
 }
 
 /// Whether [`contact_clearance`] at `x` is below `limit` (the search
 /// stopped at the first pair closer than that).
 fn clearance_below(net: &Network, x: &[Vec2], limit: Real) -> bool {
-    if let Some(iga) = &net.iga {
-        return iga.closer_than(x, limit);
-    }
-    link_clearance_until(net, x, limit) < limit
-}
-
-/// [`contact_clearance`] of the link chain, returning as soon as a
-/// distance below `stop` is found.
-fn link_clearance_until(net: &Network, x: &[Vec2], stop: Real) -> Real {
-    let Some(c) = &net.contact else { return Real::INFINITY };
-    let mut d = Real::INFINITY;
-    for side in 0..2 {
-        for &p in &c.chains[side][1..] {
-            for w in c.chains[1 - side].windows(2) {
-                d = d.min(super::results::point_segment_distance(x[p as usize], x[w[0] as usize], x[w[1] as usize]));
-                if d < stop {
-                    return d;
-                }
-            }
-        }
-    }
-    d
+    net.leaflets.closer_than(x, limit)
 }
 
 /// A failed march: Newton's status, iterations, residual, the parameter
@@ -907,7 +830,7 @@ fn resolve_warm_from(net: &Network, x: &mut [Vec2], dp: Real, ws: &mut Workspace
     }
     // Already in balance (an unchanged sample, a length the search asks
     // twice): the residual alone says so, without the Jacobian.
-    let s = if net.iga.is_some() { settings() } else { chord_near_solution(settings()) };
+    let s = if net.leaflets.solve_hints().chord_steps { chord_near_solution(settings()) } else { settings() };
     ws.fit(net);
     if test_balance {
         let r0 = net.assemble(x, dp, false, ws);

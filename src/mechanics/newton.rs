@@ -1,6 +1,8 @@
 //! Newton-Raphson with the analytic Jacobian, a capped step and a
 //! backtracking (Armijo) line search on the merit |r|²/2.
 
+pub use super::crossing::{first_crossing, links_cross, polylines_cross_on_step, segments_intersect};
+use super::leaflets::LeafletScratch;
 use super::network::{FIXED, Network, Workspace};
 use crate::{Real, Vec2};
 
@@ -223,7 +225,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
             let phi = ws.r.norm_squared();
             if r_trial.is_finite()
                 && phi <= phi0 * (1.0 - 2e-4 * alpha * cap)
-                && !crosses_within(net, x, &ws.trial, &mut ws.cross, clear_x, moved)
+                && !crosses_within(net, x, &ws.trial, &mut *ws.leaflet, clear_x, moved)
             {
                 accepted = true;
                 jac_ready = with_jac;
@@ -239,7 +241,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                 && cap < 1.0
                 && r_trial.is_finite()
                 && phi <= phi0 * (1.0 + 1e-9)
-                && !crosses_within(net, x, &ws.trial, &mut ws.cross, clear_x, moved)
+                && !crosses_within(net, x, &ws.trial, &mut *ws.leaflet, clear_x, moved)
             {
                 accepted = true;
                 jac_ready = with_jac;
@@ -273,7 +275,7 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
                     ws.trial[g] = x[g] + Vec2::new(ws.dq[2 * k], ws.dq[2 * k + 1]) * cap;
                 }
                 net.sync(&mut ws.trial);
-                full_ok = !crosses_in(net, x, &ws.trial, &mut ws.cross);
+                full_ok = !crosses_in(net, x, &ws.trial, &mut *ws.leaflet);
                 // Not assembled there.
                 clear_x = 0.0;
             }
@@ -307,211 +309,32 @@ fn early_matrix(ws: &mut Workspace, on: bool, s: &NewtonSettings) {
     ws.early_contact = on && s.early_contact;
 }
 
-/// Whether moving from `x0` to `x1` makes a leaflet node pass through a
-/// link of the other leaflet (penalty contact acts only within the gap, so
-/// a large step could tunnel through it). The node's path is tested against
-/// the link at both ends of the step.
-///
-/// A step that makes two links of the two leaflets intersect when none did
-/// before also counts: a leaflet may not slip round the other one's hinge
-/// (a fixed node, which no path test sees), as the annulus would stop it.
+/// Whether moving from `x0` to `x1` makes the leaflets pass through each
+/// other (penalty contact acts only within the gap, so a large step could
+/// tunnel through it): the leaflet model's crossing test
+/// ([`super::leaflets::Leaflets::crosses`]), with a scratch of its own.
 pub fn crosses(net: &Network, x0: &[Vec2], x1: &[Vec2]) -> bool {
-    crosses_in(net, x0, x1, &mut CrossScratch::default())
+    net.leaflets.crosses(x0, x1, &mut *net.leaflets.new_scratch(), None)
 }
 
-/// The sampled curves of [`crosses`] for isogeometric leaflets, at the
-/// start and the end of a step (kept in the workspace: no allocation per
-/// trial point), with the positions they were sampled at: the start of a
-/// step is sampled once for all its trial points, and an accepted trial
-/// point's curves are the next step's start.
-#[derive(Clone, Debug, Default)]
-pub struct CrossScratch {
-    p0: [Vec<Vec2>; 2],
-    p1: [Vec<Vec2>; 2],
-    at0: Vec<Vec2>,
-    at1: Vec<Vec2>,
-}
-
-impl CrossScratch {
-    /// Samples the curves at the start `x0` (unless they are those of the
-    /// last start or end) and the end `x1` of a step.
-    fn sample(&mut self, iga: &super::iga_leaflet::IgaLeaflets, x0: &[Vec2], x1: &[Vec2]) {
-        if self.at0.as_slice() != x0 {
-            if self.at1.as_slice() == x0 {
-                std::mem::swap(&mut self.p0, &mut self.p1);
-                std::mem::swap(&mut self.at0, &mut self.at1);
-            } else {
-                iga.polylines_into(x0, &mut self.p0);
-                self.at0.clear();
-                self.at0.extend_from_slice(x0);
-            }
-        }
-        iga.polylines_into(x1, &mut self.p1);
-        self.at1.clear();
-        self.at1.extend_from_slice(x1);
-    }
-}
-
-/// [`crosses_in`] for a step that moves no node by more than `moved` mm
-/// from `x0`, where the leaflets' clearance is `clearance` mm
-/// ([`Network::assemble`]'s lower bound on the distance of every node but
-/// the hinges to the other leaflet's links): when the clearance, and the
-/// distance of each hinge to the other leaflet, exceed twice the largest
-/// move, no node's path can reach a link, and no two links can come to
-/// intersect (their distance, attained at an end of one of them, changes by
-/// at most twice the largest move), so the test is skipped.
+/// [`crosses`] for a step that moves no node by more than `moved` mm from
+/// `x0`, where the leaflets' clearance is `clearance` mm (the last
+/// assembly's lower bound on their distance): the model may skip the test
+/// when no node can reach the other leaflet.
 pub fn crosses_within(
     net: &Network,
     x0: &[Vec2],
     x1: &[Vec2],
-    cs: &mut CrossScratch,
+    scratch: &mut dyn LeafletScratch,
     clearance: Real,
     moved: Real,
 ) -> bool {
-    let margin = 2.0 * moved * (1.0 + 1e-9) + 1e-12;
-    if net.iga.is_none()
-        && let Some(c) = &net.contact
-        && clearance > margin
-        && (0..2).all(|side| {
-            let h = x0[c.chains[side][0] as usize];
-            c.chains[1 - side]
-                .windows(2)
-                .all(|w| super::results::point_segment_distance(h, x0[w[0] as usize], x0[w[1] as usize]) > margin)
-        })
-    {
-        return false;
-    }
-    crosses_in(net, x0, x1, cs)
+    net.leaflets.crosses(x0, x1, scratch, Some((clearance, moved)))
 }
 
-/// [`crosses`] with its scratch.
-pub fn crosses_in(net: &Network, x0: &[Vec2], x1: &[Vec2], cs: &mut CrossScratch) -> bool {
-    if let Some(iga) = &net.iga {
-        cs.sample(iga, x0, x1);
-        return polylines_cross_on_step(&cs.p0, &cs.p1);
-    }
-    let Some(c) = &net.contact else { return false };
-    if links_cross(&c.chains, x1) && !links_cross(&c.chains, x0) {
-        return true;
-    }
-    for side in 0..2 {
-        for &p in &c.chains[side][1..] {
-            let p = p as usize;
-            let (p0, p1) = (x0[p], x1[p]);
-            if (p1 - p0).norm_squared() < 1e-24 {
-                continue;
-            }
-            let (lo, hi) = (p0.inf(&p1), p0.sup(&p1));
-            for w in c.chains[1 - side].windows(2) {
-                let (a, b) = (w[0] as usize, w[1] as usize);
-                // Broad phase: the node's path and the link (at both ends
-                // of the step) must share a bounding box to intersect.
-                let (la, lb) = (x0[a].inf(&x0[b]).inf(&x1[a]).inf(&x1[b]), x0[a].sup(&x0[b]).sup(&x1[a]).sup(&x1[b]));
-                if hi.x < la.x || lo.x > lb.x || hi.y < la.y || lo.y > lb.y {
-                    continue;
-                }
-                if segments_intersect(p0, p1, x1[a], x1[b]) || segments_intersect(p0, p1, x0[a], x0[b]) {
-                    return true;
-                }
-            }
-        }
-    }
-    false
-}
-
-/// [`crosses`] on two curves sampled as polylines (the isogeometric
-/// leaflets, [`super::iga_leaflet::IgaLeaflets::polylines`]) at the start
-/// `p0` and the end `p1` of a step: a sample point's path through the
-/// other polyline, or polylines that cross at the end and not at the start.
-/// The first sample of each (the hinge) does not move.
-pub fn polylines_cross_on_step(p0: &[Vec<Vec2>; 2], p1: &[Vec<Vec2>; 2]) -> bool {
-    let cross = |p: &[Vec<Vec2>; 2]| first_crossing(&p[0], &p[1]).is_some();
-    if cross(p1) && !cross(p0) {
-        return true;
-    }
-    for side in 0..2 {
-        let (o0, o1) = (&p0[1 - side], &p1[1 - side]);
-        // Broad phase: the other polyline's box over the step.
-        let (olo, ohi) = o0
-            .iter()
-            .chain(o1.iter())
-            .fold((Vec2::repeat(Real::INFINITY), Vec2::repeat(Real::NEG_INFINITY)), |(lo, hi), p| {
-                (lo.inf(p), hi.sup(p))
-            });
-        for k in 1..p0[side].len() {
-            let (a, b) = (p0[side][k], p1[side][k]);
-            if (b - a).norm_squared() < 1e-24 {
-                continue;
-            }
-            let (lo, hi) = (a.inf(&b), a.sup(&b));
-            if hi.x < olo.x || lo.x > ohi.x || hi.y < olo.y || lo.y > ohi.y {
-                continue;
-            }
-            for j in 0..o0.len() - 1 {
-                let (la, lb) = (
-                    o0[j].inf(&o0[j + 1]).inf(&o1[j]).inf(&o1[j + 1]),
-                    o0[j].sup(&o0[j + 1]).sup(&o1[j]).sup(&o1[j + 1]),
-                );
-                if hi.x < la.x || lo.x > lb.x || hi.y < la.y || lo.y > lb.y {
-                    continue;
-                }
-                if segments_intersect(a, b, o1[j], o1[j + 1]) || segments_intersect(a, b, o0[j], o0[j + 1]) {
-                    return true;
-                }
-            }
-        }
-    }
-    false
-}
-
-/// The first pair of segments (i of `a`, j of `b`) of two polylines that
-/// properly intersect.
-pub fn first_crossing(a: &[Vec2], b: &[Vec2]) -> Option<(usize, usize)> {
-    let bbox = |p: &[Vec2]| {
-        p.iter().fold((Vec2::repeat(Real::INFINITY), Vec2::repeat(Real::NEG_INFINITY)), |(lo, hi), q| {
-            (lo.inf(q), hi.sup(q))
-        })
-    };
-    let (blo, bhi) = bbox(b);
-    let (alo, ahi) = bbox(a);
-    for i in 0..a.len().saturating_sub(1) {
-        let (lo, hi) = (a[i].inf(&a[i + 1]), a[i].sup(&a[i + 1]));
-        if hi.x < blo.x || lo.x > bhi.x || hi.y < blo.y || lo.y > bhi.y {
-            continue;
-        }
-        for j in 0..b.len().saturating_sub(1) {
-            let (l2, h2) = (b[j].inf(&b[j + 1]), b[j].sup(&b[j + 1]));
-            if h2.x < alo.x || l2.x > ahi.x || h2.y < alo.y || l2.y > ahi.y {
-                continue;
-            }
-            if hi.x < l2.x || lo.x > h2.x || hi.y < l2.y || lo.y > h2.y {
-                continue;
-            }
-            if segments_intersect(a[i], a[i + 1], b[j], b[j + 1]) {
-                return Some((i, j));
-            }
-        }
-    }
-    None
-}
-
-/// Whether a link of one chain properly intersects a link of the other.
-pub fn links_cross(chains: &[Vec<u32>; 2], x: &[Vec2]) -> bool {
-    chains[0].windows(2).any(|a| {
-        chains[1]
-            .windows(2)
-            .any(|b| segments_intersect(x[a[0] as usize], x[a[1] as usize], x[b[0] as usize], x[b[1] as usize]))
-    })
-}
-
-/// Proper intersection of segments p0-p1 and a-b (touching ends excluded).
-pub fn segments_intersect(p0: Vec2, p1: Vec2, a: Vec2, b: Vec2) -> bool {
-    let cross = |u: Vec2, v: Vec2| u.x * v.y - u.y * v.x;
-    let d1 = cross(b - a, p0 - a);
-    let d2 = cross(b - a, p1 - a);
-    let d3 = cross(p1 - p0, a - p0);
-    let d4 = cross(p1 - p0, b - p0);
-    d1 * d2 < 0.0 && d3 * d4 < 0.0
+/// [`crosses`] with the model's scratch (a workspace's).
+pub fn crosses_in(net: &Network, x0: &[Vec2], x1: &[Vec2], scratch: &mut dyn LeafletScratch) -> bool {
+    net.leaflets.crosses(x0, x1, scratch, None)
 }
 
 /// The end of an iteration at residual `res` (N) after `it` iterations,
@@ -659,7 +482,7 @@ pub fn pseudo_transient(
         }
         net.sync(&mut ws.trial);
         // ws.clearance is x's: x was the last point assembled.
-        if crosses_within(net, x, &ws.trial, &mut ws.cross, ws.clearance, cap * big) {
+        if crosses_within(net, x, &ws.trial, &mut *ws.leaflet, ws.clearance, cap * big) {
             delta = (4.0 * delta).clamp(scale * 1e-3, dmax);
             res = net.assemble(x, dp, true, ws);
             continue;
@@ -732,8 +555,8 @@ mod tests {
                 moved = moved.max(d.norm());
                 x1[g as usize] += d;
             }
-            let full = crosses_in(&net, &x0, &x1, &mut ws.cross);
-            let skipped = crosses_within(&net, &x0, &x1, &mut ws.cross, clearance, moved);
+            let full = crosses_in(&net, &x0, &x1, &mut *ws.leaflet);
+            let skipped = crosses_within(&net, &x0, &x1, &mut *ws.leaflet, clearance, moved);
             prop_assert_eq!(full, skipped, "clearance {} moved {}", clearance, moved);
         }
     }

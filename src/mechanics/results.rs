@@ -86,10 +86,6 @@ pub struct Summary {
     pub prolapse_mm: Real,
 }
 
-/// Two leaflets coapt where they are within this factor times the contact
-/// gap of each other (model.md, "Coaptation length").
-pub const COAPTATION_FACTOR: Real = 1.05;
-
 /// Forces below this (N) count as "carries no load" in cv.
 pub const LOADED_N: Real = 1e-9;
 
@@ -119,13 +115,10 @@ pub fn frame(net: &Network, x: &[Vec2], forces: &[Real], t_s: Real, dp_mmhg: Rea
         .cloned()
         .zip(x.iter().copied())
         .enumerate()
-        .filter(|(g, _)| !net.iga.as_ref().is_some_and(|i| i.is_interior_ctrl(*g as u32)))
+        .filter(|(g, _)| !net.leaflets.is_hidden(*g as u32))
         .map(|(_, p)| p)
         .collect();
-    let control_points = match &net.iga {
-        Some(iga) => ["AL", "PL"].iter().enumerate().map(|(s, n)| (n.to_string(), iga.control_points(s, x))).collect(),
-        None => Vec::new(),
-    };
+    let control_points = net.leaflets.control_polygons(x);
     let segments: Vec<SegmentState> = net
         .segments
         .iter()
@@ -148,7 +141,7 @@ pub fn frame(net: &Network, x: &[Vec2], forces: &[Real], t_s: Real, dp_mmhg: Rea
         .chordae
         .iter()
         .map(|c| {
-            let f = c.segments.clone().map(|k| forces[k]).fold(0.0, Real::max);
+            let f = c.force(forces);
             ChordaState {
                 name: c.name.clone(),
                 kind: c.kind,
@@ -168,40 +161,15 @@ pub fn static_forces(net: &Network, x: &[Vec2]) -> Vec<Real> {
     (0..net.segments.len()).map(|k| segment_force(net, k, x)).collect()
 }
 
-/// Distance from `p` to the segment a-b.
-pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> Real {
-    let e = b - a;
-    let ee = e.norm_squared();
-    let s = if ee > 0.0 { ((p - a).dot(&e) / ee).clamp(0.0, 1.0) } else { 0.0 };
-    (p - a - e * s).norm()
-}
+pub use super::kernels::point_segment_distance;
+pub use super::leaflets::COAPTATION_FACTOR;
 
 /// Coaptation length and prolapse (model.md): the length along the AL
 /// polyline of the part within 1.05 g of the PL polyline, to sub-link
 /// precision ([`super::coaptation`]); the height of the highest leaflet
 /// node, hinges excluded, above the hinge line toward the atrium.
 pub fn closure(net: &Network, x: &[Vec2]) -> (Real, Real) {
-    if let Some(iga) = &net.iga {
-        return iga.closure(x, COAPTATION_FACTOR);
-    }
-    let gap = 0.5 * (net.thickness_mm[0] + net.thickness_mm[1]);
-    let al = &net.leaflet_nodes[0];
-    let pl = &net.leaflet_nodes[1];
-    let alp: Vec<Vec2> = al.iter().map(|&g| x[g as usize]).collect();
-    let plp: Vec<Vec2> = pl.iter().map(|&g| x[g as usize]).collect();
-    let mut scratch = Vec::new();
-    let coapt = super::coaptation::coaptation_length(&alp, &plp, COAPTATION_FACTOR * gap, &mut scratch);
-    let h0 = x[al[0] as usize];
-    let h1 = x[pl[0] as usize];
-    let t = h1 - h0;
-    let mut n = Vec2::new(-t.y, t.x);
-    if n.y < 0.0 {
-        n = -n;
-    }
-    let n = n / n.norm().max(1e-300);
-    let prolapse =
-        al[1..].iter().chain(pl[1..].iter()).map(|&g| (x[g as usize] - h0).dot(&n)).fold(Real::NEG_INFINITY, Real::max);
-    (coapt, prolapse)
+    net.leaflets.closure(x)
 }
 
 /// Coefficient of variation (population std / mean) of the loaded values.

@@ -183,37 +183,7 @@ pub fn rest_lengths(
 /// leaflet node (hinges excluded) along the atrial normal of the hinge line
 /// (as [`super::results::closure`] measures the prolapse).
 fn prolapse_direction(net: &Network, x: &[Vec2], dx: &[Vec2]) -> Real {
-    if net.iga.is_some() {
-        // The highest point of the curves moves with the curve there (the
-        // maximum's own shift along the curve does not change its height
-        // to first order): the directional derivative of the measure.
-        return directional(|y| super::results::closure(net, y).1, x, dx, 1e-6);
-    }
-    let (al, pl) = (&net.leaflet_nodes[0], &net.leaflet_nodes[1]);
-    let h0 = x[al[0] as usize];
-    let t = x[pl[0] as usize] - h0;
-    let mut nrm = Vec2::new(-t.y, t.x);
-    if nrm.y < 0.0 {
-        nrm = -nrm;
-    }
-    let nrm = nrm / nrm.norm().max(1e-300);
-    let mut best = (Real::NEG_INFINITY, 0u32);
-    for &g in al[1..].iter().chain(pl[1..].iter()) {
-        let h = (x[g as usize] - h0).dot(&nrm);
-        if h > best.0 {
-            best = (h, g);
-        }
-    }
-    dx[best.1 as usize].dot(&nrm)
+    net.leaflets.prolapse_rate(x, dx)
 }
 
-/// The derivative of a geometric measure `f` of the positions along the
-/// node velocities `dx` (e.g. a [`LengthSensitivity::dx`]): the chain rule
-/// d f/dl = grad f · dx/dl, by a central difference on the geometry alone
-/// (no solve), step `h` mm along `dx` (1e-6 is a good choice for the
-/// coaptation length: it is piecewise smooth in the positions).
-pub fn directional(f: impl Fn(&[Vec2]) -> Real, x: &[Vec2], dx: &[Vec2], h: Real) -> Real {
-    let plus: Vec<Vec2> = x.iter().zip(dx).map(|(p, d)| p + d * h).collect();
-    let minus: Vec<Vec2> = x.iter().zip(dx).map(|(p, d)| p - d * h).collect();
-    (f(&plus) - f(&minus)) / (2.0 * h)
-}
+pub use super::leaflets::directional;

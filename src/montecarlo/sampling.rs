@@ -309,8 +309,6 @@ pub fn case_neochordae(net: &Network, n_native: usize) -> Vec<(usize, Real)> {
 pub struct Nominal {
     laws: Vec<SegmentLaw>,
     rests: Vec<Real>,
-    ka: Vec<Real>,
-    kb: Vec<Real>,
     papillary: Vec<Vec2>,
     /// Per network chorda: its index among the case's chordae (natives), or
     /// `None` for a neochord added by a layout.
@@ -332,8 +330,6 @@ impl Nominal {
         Nominal {
             laws: net.segments.iter().map(|s| s.law).collect(),
             rests: net.segments.iter().map(|s| s.rest).collect(),
-            ka: net.links.iter().map(|l| l.ka).collect(),
-            kb: net.bends.iter().map(|b| b.kb).collect(),
             papillary: net.papillary_nodes.iter().map(|&g| net.ref_pos[g as usize]).collect(),
             native_of: (0..net.chordae.len()).map(|c| (c < n_native).then_some(c)).collect(),
             derived: net
@@ -388,15 +384,7 @@ impl Nominal {
             s.rest = sewn;
         }
         // Leaflet modulus.
-        for (l, k) in net.links.iter_mut().zip(&self.ka) {
-            l.ka = k * d.leaflet_factor;
-        }
-        for (b, k) in net.bends.iter_mut().zip(&self.kb) {
-            b.kb = k * d.leaflet_factor;
-        }
-        if let Some(iga) = net.iga.as_mut() {
-            iga.modulus_scale = d.leaflet_factor;
-        }
+        net.leaflets.set_modulus_scale(d.leaflet_factor);
         out_critical.clear();
         for (c, ch) in net.chordae.iter().enumerate() {
             out_critical.push(match self.native_of[c] {
@@ -412,15 +400,7 @@ impl Nominal {
             s.law = self.laws[k];
             s.rest = self.rests[k];
         }
-        for (l, k) in net.links.iter_mut().zip(&self.ka) {
-            l.ka = *k;
-        }
-        for (b, k) in net.bends.iter_mut().zip(&self.kb) {
-            b.kb = *k;
-        }
-        if let Some(iga) = net.iga.as_mut() {
-            iga.modulus_scale = 1.0;
-        }
+        net.leaflets.set_modulus_scale(1.0);
         for (k, &g) in net.papillary_nodes.iter().enumerate() {
             x[g as usize] = self.papillary[k];
         }

@@ -70,7 +70,7 @@ fn geometry(net: &Network, frame: &Frame) -> (Vec<[Real; 2]>, Vec<Cell>) {
     }
     let mut cells = Vec::new();
     let side_of = |g: u32| if net.leaflet_nodes[0].contains(&g) { 0 } else { 1 };
-    for lk in &net.links {
+    for lk in net.leaflets.axial_members() {
         let (a, b) = (lk.a as usize, lk.b as usize);
         let l = (pts[b][0] - pts[a][0]).hypot(pts[b][1] - pts[a][1]);
         cells.push(Cell {

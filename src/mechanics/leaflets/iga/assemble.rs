@@ -1,0 +1,219 @@
+//! The isogeometric leaflets' share of the network assembly: the rods
+//! (stretching, bending, follower pressure, [`crate::iga::rod`]), the
+//! penalty contact of the curves at the Gauss points
+//! ([`crate::mechanics::curve_contact`]), the clearance between the curves
+//! and the pressure forces of a cycle's work.
+
+use super::{IgaLeaflets, IgaScratch};
+use crate::mechanics::assembly::Asm;
+use crate::mechanics::curve_contact::{self, CurveState};
+use crate::{Real, Vec2};
+
+impl IgaLeaflets {
+    fn gather(&self, x: &[Vec2], s: &mut IgaScratch) {
+        for side in 0..2 {
+            for (k, &g) in self.ctrl[side].iter().enumerate() {
+                s.q[side][k] = x[g as usize];
+            }
+        }
+    }
+
+    /// Adds the rods (stretching, bending, follower pressure `dp` N/mm²)
+    /// and the contact of the curves to the assembly; with `early` the
+    /// contact's matrix leaves out the rotation of the normal (the first
+    /// Newton iterations' matrix, [`curve_contact::pair`]).
+    pub(super) fn assemble_rods(&self, x: &[Vec2], dp: Real, asm: &mut Asm, s: &mut IgaScratch, early: bool) {
+        self.gather(x, s);
+        let jac = asm.has_jacobian();
+        for side in 0..2 {
+            let rod = &self.rods[side];
+            let follower = dp * self.width_mm * self.normal_sign[side];
+            let w = rod.degree() + 1;
+            let n = 2 * w;
+            for e in 0..rod.n_elements() {
+                rod.element_into_scaled(
+                    e,
+                    &s.q[side],
+                    follower,
+                    self.modulus_scale,
+                    &mut s.er,
+                    if jac { Some(&mut s.ek) } else { None },
+                );
+                let first = rod.element_ctrl(e).start;
+                let nodes = &self.ctrl[side][first..first + w];
+                for (i, &gi) in nodes.iter().enumerate() {
+                    asm.force_ctrl(gi, Vec2::new(s.er[2 * i], s.er[2 * i + 1]));
+                }
+                if jac {
+                    let k = &s.ek;
+                    // Row-major 2w × 2w: block (i, j) column-major.
+                    asm.element_ctrl(nodes, |i, j| {
+                        let (r0, r1) = ((2 * i) * n + 2 * j, (2 * i + 1) * n + 2 * j);
+                        [k[r0], k[r1], k[r0 + 1], k[r1 + 1]]
+                    });
+                }
+            }
+        }
+        self.contact_assemble(asm, s, self.contact.gap, jac, !early);
+    }
+
+    /// The penalty contact of the curves at the Gauss points of each (the
+    /// matrix with the normal's rotation when `rotation`).
+    fn contact_assemble(&self, asm: &mut Asm, s: &mut IgaScratch, gap: Real, jac: bool, rotation: bool) {
+        for side in 0..2 {
+            s.states[side].update(&self.poly[side], &s.q[side]);
+        }
+        let reach = gap * (1.0 + 1e-9);
+        s.deepest = None;
+        for a in 0..2 {
+            let b = 1 - a;
+            // Element by element: its Gauss points lie in its box, so only
+            // the other curve's elements near that box can hold their
+            // closest points (none: the points are skipped).
+            for (e, pts) in self.quad[a].starts.windows(2).enumerate() {
+                let (lo, hi) = s.states[a].boxes[e];
+                curve_contact::elements_near_box(&s.states[b], lo, hi, reach, &mut s.near);
+                if !s.near.is_empty() {
+                    for k in pts[0]..pts[1] {
+                        self.contact_point(asm, s, a, k, gap, reach, jac, rotation);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The contact of Gauss point `k` of leaflet `a` with the other curve
+    /// (its elements `s.near` only), added to the assembly.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn contact_point(
+        &self,
+        asm: &mut Asm,
+        s: &mut IgaScratch,
+        a: usize,
+        k: usize,
+        gap: Real,
+        reach: Real,
+        jac: bool,
+        rotation: bool,
+    ) {
+        let b = 1 - a;
+        let tab = &self.quad[a];
+        let wa = tab.w;
+        let p = tab.point(k, &s.q[a]);
+        let near = s.near.iter().copied();
+        let Some(cl) = curve_contact::closest_point_among(&self.poly[b], &s.states[b], p, reach, near) else {
+            return;
+        };
+        let kw = self.contact.kc_per_mm * tab.ds0[k];
+        let m = curve_contact::pair(p, tab.r(k), &self.poly[b], &cl, gap, kw, jac, rotation, &mut s.pair);
+        if m == 0 {
+            return;
+        }
+        if s.deepest.is_none_or(|(_, _, d)| cl.d < d) {
+            s.deepest = Some((a, k, cl.d));
+        }
+        let fa = tab.first[k];
+        let fb = self.poly[b].elems[cl.element].2;
+        for i in 0..wa {
+            s.nodes[i] = self.ctrl[a][fa + i];
+        }
+        for j in 0..m - wa {
+            s.nodes[wa + j] = self.ctrl[b][fb + j];
+        }
+        for i in 0..m {
+            asm.force_ctrl(s.nodes[i], s.pair.force[i]);
+        }
+        if jac {
+            let pj = &s.pair.jac;
+            asm.element_ctrl(&s.nodes[..m], |i, j| {
+                let b = &pj[i * m + j];
+                [b[(0, 0)], b[(1, 0)], b[(0, 1)], b[(1, 1)]]
+            });
+        }
+    }
+
+    /// The smallest distance at `x` from a Gauss point of one leaflet to
+    /// the other curve, mm (infinity when none is within `reach`).
+    pub fn clearance(&self, x: &[Vec2], reach: Real) -> Real {
+        self.clearance_until(x, reach, Real::NEG_INFINITY)
+    }
+
+    /// Whether a Gauss point of one leaflet is closer than `limit` to the
+    /// other curve at `x` ([`IgaLeaflets::clearance`] below `limit`, the
+    /// search stopped at the first such point).
+    pub fn gauss_closer_than(&self, x: &[Vec2], limit: Real) -> bool {
+        self.clearance_until(x, limit, limit) < limit
+    }
+
+    /// [`IgaLeaflets::clearance`], returning as soon as a distance below
+    /// `stop` is found.
+    fn clearance_until(&self, x: &[Vec2], reach: Real, stop: Real) -> Real {
+        let q = [self.control_points(0, x), self.control_points(1, x)];
+        let mut states = [CurveState::default(), CurveState::default()];
+        for side in 0..2 {
+            states[side].update(&self.poly[side], &q[side]);
+        }
+        let mut d = Real::INFINITY;
+        let mut near = Vec::new();
+        for a in 0..2 {
+            let b = 1 - a;
+            // Element by element, as in the assembly: only the other
+            // curve's elements near an element's box can hold the closest
+            // points of its Gauss points.
+            for (e, pts) in self.quad[a].starts.windows(2).enumerate() {
+                let (lo, hi) = states[a].boxes[e];
+                curve_contact::elements_near_box(&states[b], lo, hi, reach, &mut near);
+                if near.is_empty() {
+                    continue;
+                }
+                for k in pts[0]..pts[1] {
+                    let p = self.quad[a].point(k, &q[a]);
+                    let cands = near.iter().copied();
+                    if let Some(cl) = curve_contact::closest_point_among(&self.poly[b], &states[b], p, reach, cands) {
+                        d = d.min(cl.d);
+                        if d < stop {
+                            return d;
+                        }
+                    }
+                }
+            }
+        }
+        d
+    }
+
+    /// The distance at `x` from Gauss point `k` of leaflet `a` to the
+    /// other curve, mm (`None` when it is farther than `reach`). For the
+    /// line search's contact cut, a few times per solve: it builds the
+    /// other curve's state at `x` afresh.
+    pub fn gauss_point_distance(&self, x: &[Vec2], a: usize, k: usize, reach: Real) -> Option<Real> {
+        let b = 1 - a;
+        let mut state = CurveState::default();
+        state.update(&self.poly[b], &self.control_points(b, x));
+        let p = self.quad[a].point(k, &self.control_points(a, x));
+        curve_contact::closest_point(&self.poly[b], &state, p, reach).map(|c| c.d)
+    }
+
+    /// The pressure forces on the control points at `x` (N): the follower
+    /// load dp w per unit current length along the atrial normal,
+    /// distributed by the basis (for the work of the pressure in a cycle).
+    pub fn rod_pressure_forces(&self, x: &[Vec2], dp: Real, out: &mut Vec<(u32, Vec2)>) {
+        for side in 0..2 {
+            let q = self.control_points(side, x);
+            let tab = &self.quad[side];
+            let rod = &self.rods[side];
+            let follower = dp * self.width_mm * self.normal_sign[side];
+            // Gauss weight per unit parameter: ds0 / |X'|.
+            let mut cb = rod.basis_buffer();
+            for k in 0..tab.len() {
+                rod.basis_at(tab.u[k], &mut cb);
+                let wdu = tab.ds0[k] / rod.tangent(rod.reference(), &cb).norm();
+                let a = tab.tangent(k, &q);
+                let f = Vec2::new(-a.y, a.x) * (follower * wdu);
+                for (j, &r) in tab.r(k).iter().enumerate() {
+                    out.push((self.ctrl[side][tab.first[k] + j], f * r));
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,586 @@
+//! The isogeometric leaflets of the mechanical network (issue 13,
+//! `leaflet.model = "iga"`, docs/iga.md): each leaflet is a geometrically
+//! exact planar Kirchhoff rod ([`crate::iga::rod`]) on a NURBS curve, coupled
+//! to the chordae and to the other leaflet in the one network assembly.
+//!
+//! **Unknowns.** The rod's control points. The first is the annulus hinge
+//! (the node `AL:0`, prescribed), the last the free edge (the node
+//! `AL:links`, free); the interior ones are extra nodes named `AL:P1` …
+//! (internal: they are not points of the slice and are not reported as
+//! points). The free edge needs no condition (zero force and moment, the
+//! natural boundary condition).
+//!
+//! **Stations.** `AL:k` is the point x(ξ_k) of the curve at ξ_k = k/links,
+//! the fraction k/links of the fitted leaflet's arc length (the reference
+//! curve is parameterised by it, [`crate::geometry::leaflet::iga_reference`]):
+//! the k-th of `links + 1` points equally spaced in arc length, so every
+//! chorda, plan and node name of a case keeps its meaning. An interior
+//! station is a *derived* node: its position is Σ R_i(ξ_k) q_i, and a
+//! force F on it acts on the control points as R_i(ξ_k) F (the
+//! work-conjugate distribution); its Jacobian blocks are R_i R_j ∂F/∂x
+//! between control points and R_i ∂F/∂x_b against another node. Chordae
+//! keep ending on node indices: the network assembly expands them.
+//!
+//! **Loads.** Stretching and bending (EA = E t w, EI = E w t³/12, as the
+//! link chain), the follower pressure dp w per unit current length along
+//! the atrial normal (model.md's sign), chordae at the stations, and
+//! curve-to-curve penalty contact ([`super::curve_contact`]) at the rods'
+//! Gauss points: both leaflets' points against the other curve, as the
+//! link chain tests both leaflets' nodes against the other's links, with
+//! the gap g = (t_AL + t_PL)/2 and the penalty per unit length
+//! k_c' = 10 min over the leaflets of E t w / ℓ², ℓ = the leaflet's length
+//! / links: the link chain's k_c = 10 min k_a spread over one link length,
+//! independent of the mesh so that refinement converges to one problem.
+
+use super::model::{
+    AxialMember, COAPTATION_FACTOR, LeafletScratch, Leaflets, Scaffold, SolveHints, atrial_normal_sign, directional,
+};
+use crate::case::{Case, IgaMesh, Side};
+use crate::iga::rod::{Rod, RodOptions, RodSection};
+use crate::mechanics::assembly::{Asm, Derived, DerivedNodes};
+use crate::mechanics::crossing::{self, CrossScratch};
+use crate::mechanics::curve_contact::{CurveState, PairScratch, PolyCurve};
+use crate::{Real, Vec2};
+use std::any::Any;
+use std::sync::Arc;
+
+mod assemble;
+mod closure;
+
+/// Basis values of one leaflet at a fixed list of parameters.
+#[derive(Clone, Debug, Default)]
+struct Table {
+    /// Width p + 1.
+    w: usize,
+    u: Vec<Real>,
+    /// Reference arc length per point (Gauss weight × |X'|), mm.
+    ds0: Vec<Real>,
+    first: Vec<usize>,
+    /// R then R' of each point, 2 w values.
+    r: Vec<Real>,
+    /// For the Gauss points: the first point of each element, and the
+    /// number of points at the end (empty for other tables).
+    starts: Vec<usize>,
+}
+
+impl Table {
+    fn new(rod: &Rod, pts: impl Iterator<Item = (Real, Real)>) -> Self {
+        let mut cb = rod.basis_buffer();
+        let w = rod.degree() + 1;
+        let mut t = Table { w, ..Default::default() };
+        for (u, wt) in pts {
+            rod.basis_at(u, &mut cb);
+            let speed = rod.tangent(rod.reference(), &cb).norm();
+            t.u.push(u);
+            t.ds0.push(wt * speed);
+            t.first.push(cb.first);
+            t.r.extend_from_slice(&cb.ders[..w]);
+            t.r.extend_from_slice(&cb.ders[w..2 * w]);
+        }
+        t
+    }
+
+    fn len(&self) -> usize {
+        self.u.len()
+    }
+
+    fn r(&self, k: usize) -> &[Real] {
+        &self.r[2 * self.w * k..2 * self.w * k + self.w]
+    }
+
+    fn dr(&self, k: usize) -> &[Real] {
+        &self.r[2 * self.w * k + self.w..2 * self.w * (k + 1)]
+    }
+
+    fn point(&self, k: usize, q: &[Vec2]) -> Vec2 {
+        let f = self.first[k];
+        self.r(k).iter().enumerate().map(|(j, &v)| q[f + j] * v).sum()
+    }
+
+    fn tangent(&self, k: usize, q: &[Vec2]) -> Vec2 {
+        let f = self.first[k];
+        self.dr(k).iter().enumerate().map(|(j, &v)| q[f + j] * v).sum()
+    }
+}
+
+/// Contact settings of the curves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CurveContactSettings {
+    /// Gap g = (t_AL + t_PL)/2, mm.
+    pub gap: Real,
+    /// Penalty per unit length k_c', N/mm².
+    pub kc_per_mm: Real,
+}
+
+/// The two isogeometric leaflets of a network.
+#[derive(Clone, Debug)]
+pub struct IgaLeaflets {
+    /// The mesh of the case.
+    pub mesh: IgaMesh,
+    /// The rods, AL then PL: reference curve and section.
+    pub rods: Arc<[Rod; 2]>,
+    /// Global node of each control point, hinge first, free edge last.
+    pub ctrl: [Vec<u32>; 2],
+    /// Parameter ξ_k = k/links of each station `AL:k`.
+    pub stations: [Vec<Real>; 2],
+    /// +1 / -1: the atrial normal is the tangent turned counter-clockwise /
+    /// clockwise (model.md, "Pressure").
+    pub normal_sign: [Real; 2],
+    /// Slice width w, mm.
+    pub width_mm: Real,
+    /// The interior stations.
+    pub derived: DerivedNodes,
+    /// The stations of each leaflet (its nodes `AL:0` … `AL:links`).
+    pub station_nodes: [Vec<u32>; 2],
+    /// Contact of the curves.
+    pub contact: CurveContactSettings,
+    /// A factor on both rods' EA and EI (1 as built): a sampled leaflet
+    /// modulus factor (Monte Carlo).
+    pub modulus_scale: Real,
+    /// Turning angle of the station polyline at each interior station in
+    /// the reference geometry (the folded-joint test of a flail leaflet).
+    pub station_phi0: [Vec<Real>; 2],
+    /// Gauss points of each rod (contact slaves, pressure work).
+    quad: Arc<[Table; 2]>,
+    /// Points along each curve for crossing tests, element ends included.
+    samples: Arc<[Table; 2]>,
+    /// The elements of each rod in power form (projections).
+    poly: Arc<[PolyCurve; 2]>,
+}
+
+/// Sample points per element of the crossing tests.
+const CROSS_SAMPLES: usize = 4;
+
+/// Scratch of the isogeometric assembly, sized once per network.
+#[derive(Clone, Debug)]
+pub struct IgaScratch {
+    q: [Vec<Vec2>; 2],
+    er: Vec<Real>,
+    ek: Vec<Real>,
+    states: [CurveState; 2],
+    pair: Box<PairScratch>,
+    nodes: Vec<u32>,
+    /// The other curve's elements near the element whose Gauss points are
+    /// being tested ([`crate::mechanics::curve_contact::elements_near_box`]).
+    near: Vec<usize>,
+    /// The Gauss point deepest in the other curve at the last assembly:
+    /// (leaflet, index among its Gauss points, distance d < gap), for the
+    /// line search's contact cut ([`IgaLeaflets::gauss_point_distance`]).
+    deepest: Option<(usize, usize, Real)>,
+    /// The sampled curves of the crossing test.
+    cross: CrossScratch,
+}
+
+impl IgaScratch {
+    /// Scratch for `iga`.
+    pub fn new(iga: &IgaLeaflets) -> Self {
+        let w = iga.rods[0].degree() + 1;
+        let n = 2 * w;
+        Self {
+            q: [iga.rods[0].reference().to_vec(), iga.rods[1].reference().to_vec()],
+            er: vec![0.0; n],
+            ek: vec![0.0; n * n],
+            states: [CurveState::default(), CurveState::default()],
+            pair: Box::default(),
+            nodes: vec![0; n],
+            near: Vec::new(),
+            deepest: None,
+            cross: CrossScratch::default(),
+        }
+    }
+}
+
+/// What [`IgaLeaflets::build`] adds to a network under construction.
+pub struct IgaNodes {
+    /// Names of the interior control points, in node order after `first`.
+    pub names: Vec<String>,
+    /// Their reference positions.
+    pub pos: Vec<Vec2>,
+    /// Reference positions of every station (AL, PL), hinge first.
+    pub station_pos: [Vec<Vec2>; 2],
+}
+
+impl IgaLeaflets {
+    /// The leaflets of the case of `s` on its network under construction
+    /// with `mesh`: the interior control points become nodes (appended),
+    /// the stations move onto the reference curve X_h, the control points
+    /// but the hinges become unknowns, and every rest length taken from the
+    /// geometry is re-derived (zero stress at rest in the discrete
+    /// reference geometry: the stations lie on X_h, their case positions
+    /// on the fitted leaflet it interpolates).
+    pub fn on_network(s: Scaffold, mesh: IgaMesh) -> Self {
+        let (lf, nodes) = IgaLeaflets::build(s.case, mesh, s.leaflet_nodes, s.names.len() as u32);
+        for side in 0..2 {
+            for (k, &g) in s.leaflet_nodes[side].iter().enumerate() {
+                s.ref_pos[g as usize] = nodes.station_pos[side][k];
+            }
+        }
+        s.names.extend(nodes.names);
+        s.ref_pos.extend(nodes.pos);
+        s.free.resize(s.names.len(), false);
+        for c in &lf.ctrl {
+            for &g in &c[1..] {
+                s.free[g as usize] = true;
+            }
+        }
+        for sg in s.segments.iter_mut().filter(|sg| !sg.rest_given) {
+            sg.rest = (s.ref_pos[sg.b as usize] - s.ref_pos[sg.a as usize]).norm();
+        }
+        lf
+    }
+
+    /// The leaflets of `case` with `mesh`, their stations being the nodes
+    /// `leaflet_nodes` and their interior control points the nodes from
+    /// `first` on (returned in [`IgaNodes`] for the caller to append).
+    pub fn build(case: &Case, mesh: IgaMesh, leaflet_nodes: &[Vec<u32>; 2], first: u32) -> (Self, IgaNodes) {
+        let width = case.slice.width_mm;
+        let hinge_x = [case.leaflet(Side::AL).points_mm[0].x, case.leaflet(Side::PL).points_mm[0].x];
+        let mut rods = Vec::new();
+        let mut ctrl: [Vec<u32>; 2] = [Vec::new(), Vec::new()];
+        let mut stations: [Vec<Real>; 2] = [Vec::new(), Vec::new()];
+        let mut names = Vec::new();
+        let mut pos = Vec::new();
+        let mut station_pos: [Vec<Vec2>; 2] = [Vec::new(), Vec::new()];
+        let mut derived = Vec::new();
+        let mut next = first;
+        let mut kc: Real = Real::INFINITY;
+        for side in Side::BOTH {
+            let l = case.leaflet(side);
+            let i = side as usize;
+            // Validation built the same curve (it cannot fail here).
+            let curve = crate::geometry::leaflet::iga_reference(&l.points_mm, mesh.degree, mesh.elements[i])
+                .expect("validated isogeometric leaflet");
+            let section = RodSection::leaflet(l.modulus_mpa, l.thickness_mm, width);
+            let rod = Rod::new(curve, section, RodOptions::default()).expect("validated isogeometric leaflet");
+            let n = rod.n_ctrl();
+            let ids = &leaflet_nodes[i];
+            ctrl[i].push(ids[0]);
+            for k in 1..n - 1 {
+                ctrl[i].push(next);
+                next += 1;
+                names.push(format!("{}:P{k}", side.as_str()));
+                pos.push(rod.reference()[k]);
+            }
+            ctrl[i].push(ids[l.links]);
+            let mut cb = rod.basis_buffer();
+            for k in 0..=l.links {
+                let u = k as Real / l.links as Real;
+                stations[i].push(u);
+                rod.basis_at(u, &mut cb);
+                station_pos[i].push(rod.point(rod.reference(), &cb));
+                if k > 0 && k < l.links {
+                    let masters = cb.row(0).iter().enumerate().map(|(j, &w)| (ctrl[i][cb.first + j], w)).collect();
+                    derived.push(Derived { node: ids[k], masters });
+                }
+            }
+            station_pos[i][0] = rod.reference()[0];
+            station_pos[i][l.links] = rod.reference()[n - 1];
+            let length = crate::iga::arclength::ArcLength::new(rod.curve(), 4).total();
+            let ell = length / l.links as Real;
+            kc = kc.min(10.0 * section.ea / (ell * ell));
+            rods.push(rod);
+        }
+        let [r0, r1]: [Rod; 2] = rods.try_into().expect("two rods");
+        let rods = [r0, r1];
+        let quad = [0, 1].map(|i| {
+            let rod = &rods[i];
+            let mut starts = vec![0];
+            let mut pts: Vec<(Real, Real)> = Vec::new();
+            for e in 0..rod.n_elements() {
+                pts.extend(rod.element_quadrature(e));
+                starts.push(pts.len());
+            }
+            Table { starts, ..Table::new(rod, pts.into_iter()) }
+        });
+        let samples = [0, 1].map(|i| {
+            let rod = &rods[i];
+            let mut pts = vec![(0.0, 0.0)];
+            for e in 0..rod.n_elements() {
+                let (lo, hi, _) = rod.element_span(e);
+                for k in 1..=CROSS_SAMPLES {
+                    pts.push((lo + (hi - lo) * k as Real / CROSS_SAMPLES as Real, 0.0));
+                }
+            }
+            Table::new(rod, pts.into_iter())
+        });
+        let station_phi0 = [0, 1].map(|i| polyline_turns(&station_pos[i]));
+        let poly = [PolyCurve::new(&rods[0]), PolyCurve::new(&rods[1])];
+        let n_nodes = next as usize;
+        let gap = 0.5 * (case.leaflet(Side::AL).thickness_mm + case.leaflet(Side::PL).thickness_mm);
+        let me = IgaLeaflets {
+            mesh,
+            rods: Arc::new(rods),
+            ctrl,
+            stations,
+            normal_sign: [atrial_normal_sign(hinge_x, Side::AL), atrial_normal_sign(hinge_x, Side::PL)],
+            width_mm: width,
+            derived: DerivedNodes::new(derived, n_nodes),
+            station_nodes: leaflet_nodes.clone(),
+            contact: CurveContactSettings { gap, kc_per_mm: kc },
+            modulus_scale: 1.0,
+            station_phi0,
+            quad: Arc::new(quad),
+            samples: Arc::new(samples),
+            poly: Arc::new(poly),
+        };
+        (me, IgaNodes { names, pos, station_pos })
+    }
+
+    /// The derived node record of node `g`, if it is one.
+    #[inline]
+    pub fn derived_node(&self, g: usize) -> Option<&Derived> {
+        self.derived.get(g)
+    }
+
+    /// Whether node `g` is an interior control point (not a point of the
+    /// slice: not reported among the points).
+    pub fn is_interior_ctrl(&self, g: u32) -> bool {
+        self.ctrl.iter().any(|c| c.len() > 2 && c[1..c.len() - 1].contains(&g))
+    }
+
+    /// Writes the position of every derived node from its control points.
+    pub fn sync(&self, x: &mut [Vec2]) {
+        self.derived.sync(x);
+    }
+
+    /// Band keys of the control points (AL from the hinge, PL from its free
+    /// edge back to its hinge, as the link chain numbers its nodes) and of
+    /// the stations (the weighted mean of their control points' keys), NaN
+    /// elsewhere.
+    pub fn band_keys(&self, n_nodes: usize) -> Vec<Real> {
+        let mut key = vec![Real::NAN; n_nodes];
+        let (na, np) = (self.ctrl[0].len(), self.ctrl[1].len());
+        for (k, &g) in self.ctrl[0].iter().enumerate() {
+            key[g as usize] = k as Real;
+        }
+        for (k, &g) in self.ctrl[1].iter().enumerate() {
+            key[g as usize] = (na + np - k) as Real;
+        }
+        for d in self.derived.list.iter() {
+            key[d.node as usize] = d.masters.iter().map(|&(m, w)| key[m as usize] * w).sum();
+        }
+        key
+    }
+
+    /// The control points of `side` at `x`.
+    pub fn control_points(&self, side: usize, x: &[Vec2]) -> Vec<Vec2> {
+        self.ctrl[side].iter().map(|&g| x[g as usize]).collect()
+    }
+
+    /// Points along each curve at `x` (element ends and
+    /// `CROSS_SAMPLES` (4) per element): the polylines of the crossing tests.
+    pub fn polylines(&self, x: &[Vec2]) -> [Vec<Vec2>; 2] {
+        [0, 1].map(|side| {
+            let q = self.control_points(side, x);
+            (0..self.samples[side].len()).map(|k| self.samples[side].point(k, &q)).collect()
+        })
+    }
+
+    /// [`IgaLeaflets::polylines`] into `out` (resized), without allocating
+    /// once `out` has its size: the points straight from the control
+    /// points' positions in `x`.
+    pub fn polylines_into(&self, x: &[Vec2], out: &mut [Vec<Vec2>; 2]) {
+        for side in 0..2 {
+            let tab = &self.samples[side];
+            let ctrl = &self.ctrl[side];
+            let o = &mut out[side];
+            o.resize(tab.len(), Vec2::zeros());
+            for (k, p) in o.iter_mut().enumerate() {
+                let f = tab.first[k];
+                *p = tab.r(k).iter().zip(&ctrl[f..]).map(|(&v, &g)| x[g as usize] * v).sum();
+            }
+        }
+    }
+
+    /// The parameter of sample `k` of `side`'s crossing polyline.
+    pub fn sample_u(&self, side: usize, k: usize) -> Real {
+        self.samples[side].u[k]
+    }
+
+    /// The control points of `side` beyond station `k` (those whose
+    /// basis function reaches past ξ_k): the unknowns of the leaflet part
+    /// distal to it.
+    pub fn ctrl_beyond(&self, side: usize, k: usize) -> &[u32] {
+        let u = self.stations[side][k];
+        let kv = &self.rods[side].curve().knots()[0];
+        let p = kv.degree();
+        let knots = kv.knots();
+        // Basis i is supported on [knots[i], knots[i + p + 1]].
+        let first = (0..self.ctrl[side].len()).find(|&i| knots[i + p + 1] > u).unwrap_or(self.ctrl[side].len());
+        &self.ctrl[side][first..]
+    }
+}
+
+/// Turning angles at the interior points of a polyline.
+fn polyline_turns(p: &[Vec2]) -> Vec<Real> {
+    (1..p.len().saturating_sub(1))
+        .map(|k| crate::geometry::leaflet::turning_angle(p[k] - p[k - 1], p[k + 1] - p[k]))
+        .collect()
+}
+
+impl LeafletScratch for IgaScratch {
+    fn clone_box(&self) -> Box<dyn LeafletScratch> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
+fn scratch(s: &dyn LeafletScratch) -> &IgaScratch {
+    s.as_any().downcast_ref().expect("an isogeometric scratch")
+}
+
+fn scratch_mut(s: &mut dyn LeafletScratch) -> &mut IgaScratch {
+    s.as_any_mut().downcast_mut().expect("an isogeometric scratch")
+}
+
+impl Leaflets for IgaLeaflets {
+    fn clone_box(&self) -> Box<dyn Leaflets> {
+        Box::new(self.clone())
+    }
+
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+
+    fn new_scratch(&self) -> Box<dyn LeafletScratch> {
+        Box::new(IgaScratch::new(self))
+    }
+
+    fn owns(&self, scratch: &dyn LeafletScratch) -> bool {
+        scratch.as_any().is::<IgaScratch>()
+    }
+
+    fn is_mechanical(&self) -> bool {
+        true
+    }
+
+    /// No chord steps: they made the isogeometric solves slower (intact,
+    /// cubic 40/32 elements from rest: 731 -> 1 236 µs; 20/16 warm: 5 %).
+    /// The contact's early matrix takes the reference valve's cubic 20/16
+    /// rods from rest from 10 iterations to 7.
+    fn solve_hints(&self) -> SolveHints {
+        SolveHints { chord_steps: false, early_contact: true }
+    }
+
+    fn derived(&self) -> Option<&DerivedNodes> {
+        Some(&self.derived)
+    }
+
+    fn is_hidden(&self, g: u32) -> bool {
+        self.is_interior_ctrl(g)
+    }
+
+    fn chain(&self, side: usize) -> &[u32] {
+        &self.ctrl[side]
+    }
+
+    fn band_keys(&self, n_nodes: usize) -> Vec<Real> {
+        IgaLeaflets::band_keys(self, n_nodes)
+    }
+
+    fn assemble(
+        &self,
+        x: &[Vec2],
+        dp: Real,
+        asm: &mut Asm,
+        scratch: &mut dyn LeafletScratch,
+        early_contact: bool,
+    ) -> Real {
+        self.assemble_rods(x, dp, asm, scratch_mut(scratch), early_contact);
+        Real::INFINITY
+    }
+
+    fn contact_gap(&self) -> Option<Real> {
+        Some(self.contact.gap)
+    }
+
+    fn set_contact_gap(&mut self, gap: Real) {
+        self.contact.gap = gap;
+    }
+
+    /// The Gauss point deepest in the other curve at the last assembly.
+    fn contact_entry_cut(&self, x: &[Vec2], scratch: &dyn LeafletScratch) -> Option<Real> {
+        let (a, k, d1) = self::scratch(scratch).deepest?;
+        let gap = self.contact.gap;
+        let d0 = self.gauss_point_distance(x, a, k, 100.0 * gap)?;
+        (d0 > gap && d1 < gap).then(|| ((d0 - gap) / (d0 - d1)).clamp(1.0 / 1024.0, 0.5))
+    }
+
+    fn clearance(&self, x: &[Vec2]) -> Real {
+        IgaLeaflets::clearance(self, x, self.contact.gap)
+    }
+
+    fn closer_than(&self, x: &[Vec2], limit: Real) -> bool {
+        self.gauss_closer_than(x, limit)
+    }
+
+    /// The curves sampled as polylines (`CROSS_SAMPLES` points per
+    /// element) at both ends of the step.
+    fn crosses(
+        &self,
+        x0: &[Vec2],
+        x1: &[Vec2],
+        scratch: &mut dyn LeafletScratch,
+        _within: Option<(Real, Real)>,
+    ) -> bool {
+        let cs = &mut scratch_mut(scratch).cross;
+        cs.sample(|x, out| self.polylines_into(x, out), x0, x1);
+        crossing::polylines_cross_on_step(&cs.p0, &cs.p1)
+    }
+
+    /// The curves, sampled; named by the stations around the crossing.
+    fn crossing(&self, x: &[Vec2], names: &[String]) -> Option<String> {
+        let p = self.polylines(x);
+        let (i, j) = crossing::first_crossing(&p[0], &p[1])?;
+        let name = |side: usize, k: usize| {
+            let u = self.sample_u(side, k);
+            let st = &self.stations[side];
+            let s = st.iter().rposition(|&v| v <= u).unwrap_or(0).min(st.len().saturating_sub(2));
+            let n = |g: u32| names[g as usize].clone();
+            format!("{}-{}", n(self.station_nodes[side][s]), n(self.station_nodes[side][s + 1]))
+        };
+        Some(format!("{} / {}", name(0, i), name(1, j)))
+    }
+
+    /// The station polyline's joints (the link chain's joints at the same
+    /// points).
+    fn folded_joint(&self, x: &[Vec2], limit: Real) -> Option<u32> {
+        self.folded_station(&self.station_nodes, x, limit).map(|(side, k)| self.station_nodes[side][k])
+    }
+
+    fn distal_unknowns(&self, side: usize, from: usize) -> &[u32] {
+        self.ctrl_beyond(side, from - 1)
+    }
+
+    fn closure(&self, x: &[Vec2]) -> (Real, Real) {
+        self.curve_closure(x, COAPTATION_FACTOR)
+    }
+
+    /// The highest point of the curves moves with the curve there (the
+    /// maximum's own shift along the curve does not change its height to
+    /// first order): the directional derivative of the measure.
+    fn prolapse_rate(&self, x: &[Vec2], dx: &[Vec2]) -> Real {
+        directional(|y| self.curve_closure(y, COAPTATION_FACTOR).1, x, dx, 1e-6)
+    }
+
+    fn pressure_forces(&self, x: &[Vec2], dp: Real, out: &mut Vec<(u32, Vec2)>) {
+        self.rod_pressure_forces(x, dp, out);
+    }
+
+    fn control_polygons(&self, x: &[Vec2]) -> Vec<(String, Vec<Vec2>)> {
+        ["AL", "PL"].iter().enumerate().map(|(s, n)| (n.to_string(), self.control_points(s, x))).collect()
+    }
+
+    fn axial_members(&self) -> Vec<AxialMember> {
+        Vec::new()
+    }
+
+    fn set_modulus_scale(&mut self, scale: Real) {
+        self.modulus_scale = scale;
+    }
+}
