@@ -52,10 +52,10 @@ fn main() {
     let step: f64 = args.get(2).map(|s| s.parse().expect("step in mm")).unwrap_or(0.5);
     let c = case::load(Path::new(path)).unwrap_or_else(|e| panic!("{e}"));
     let plan = evaluate::plan_of(&c);
-    let (net, x) = evaluate::base(&c);
+    let base = evaluate::base(&c);
     // Every evaluation is the reported one (canonical: the path from rest,
     // resumed from the base valve's), as `compare` computes it.
-    let path = evaluate::base_path(&c, &net);
+    let path = evaluate::base_path(&base);
     let (lo, hi) = plan.length_mm;
     let tol = plan.length_tolerance_mm;
     let layouts: Vec<layout::Layout> = layout::enumerate(&c).into_iter().flatten().collect();
@@ -66,7 +66,7 @@ fn main() {
         .par_iter()
         .enumerate()
         .map(|(i, lay)| {
-            let mut ev = Evaluator::new(&c, &net, &x, lay);
+            let mut ev = Evaluator::new(&c, &base, lay);
             ev.set_base_path(path.clone());
             ev.canonical = true;
             let axes = vec![grid(lo, hi, step); lay.neos.len()];
@@ -84,7 +84,7 @@ fn main() {
         .par_iter()
         .filter_map(|(i, b, _)| b.as_ref().filter(|b| b.0 <= 1.1 * best0).map(|b| (*i, b.clone())))
         .map(|(i, (f0, l0))| {
-            let mut ev = Evaluator::new(&c, &net, &x, &layouts[i]);
+            let mut ev = Evaluator::new(&c, &base, &layouts[i]);
             ev.set_base_path(path.clone());
             ev.canonical = true;
             let mut n = 0;

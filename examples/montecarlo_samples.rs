@@ -16,7 +16,7 @@
 
 use chordplan::case;
 use chordplan::mechanics::{
-    Status, mechanical,
+    Perturbation, Simulator, Status, mechanical,
     network::{Mode, Network, Workspace},
 };
 use chordplan::montecarlo::{Draws, Nominal, sampling};
@@ -68,17 +68,18 @@ fn main() {
         let neo = sampling::case_neochordae(&net, c.chordae.len());
         let draws = Draws::caching(&c, &u, limits, neo.len());
         let nominal = Nominal::new(&net, c.chordae.len(), &neo);
-        let mut sample_net = net.clone();
-        let (mut xs, mut critical) = (x.clone(), Vec::new());
+        let mut sample = Simulator::new(net.clone(), dp);
+        let (mut change, mut critical) = (Perturbation::default(), Vec::new());
         let mut best = f64::INFINITY;
         let (mut iterations, mut fallbacks, mut flail, mut failed) = (0, 0, 0, 0);
         for run in 0..runs {
             let t0 = std::time::Instant::now();
             for i in 0..samples {
-                xs.copy_from_slice(&x);
-                nominal.apply(&mut sample_net, &mut xs, &draws, i, &mut critical);
-                let pressure = dp * draws.samples[i].pressure_factor;
-                let r = mechanical::resolve_warm_changed(&sample_net, &mut xs, pressure, &mut ws);
+                sample.set_positions(&x);
+                nominal.perturbation(&net, &draws, i, &mut change, &mut critical);
+                sample.apply(&change);
+                sample.set_pressure(dp * draws.samples[i].pressure_factor);
+                let r = sample.solve_warm_changed();
                 if run == 0 {
                     iterations += r.iterations;
                     fallbacks += (r.method != "warm") as usize;

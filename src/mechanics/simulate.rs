@@ -1,10 +1,10 @@
 //! One static simulation of a case, as the CLI runs it.
 
-use super::network::{Mode, Network, Workspace};
+use super::network::{Mode, Network};
 use super::results::{self, Frame, Summary};
-use super::{SolveReport, kinematic};
+use super::{Simulator, SolveReport};
+use crate::Vec2;
 use crate::case::Case;
-use crate::{MMHG_TO_N_PER_MM2, Vec2};
 
 /// The outcome of a simulation.
 #[derive(Clone, Debug)]
@@ -24,16 +24,13 @@ pub struct Outcome {
 /// Solves `case` once in `mode`: the kinematic balance at the reference
 /// geometry, or the mechanical equilibrium at `pressure.peak_mmhg`.
 pub fn static_solve(case: &Case, mode: Mode) -> Outcome {
-    let net = Network::build(case, mode);
-    let mut ws = Workspace::new(&net);
-    let mut x = net.ref_pos.clone();
-    let (report, dp_mmhg) = match mode {
-        Mode::Kinematic => (kinematic::solve(&net, &mut x, false, &mut ws), 0.0),
-        Mode::Mechanical => {
-            let dp = case.pressure.peak_mmhg;
-            (super::mechanical::solve_from_rest(&net, &mut x, dp * MMHG_TO_N_PER_MM2, &mut ws), dp)
-        }
+    let mut sim = Simulator::build(case, mode);
+    let report = sim.solve();
+    let dp_mmhg = match mode {
+        Mode::Kinematic => 0.0,
+        Mode::Mechanical => case.pressure.peak_mmhg,
     };
+    let (net, x) = sim.into_parts();
     finish(net, report, x, dp_mmhg, 0.0)
 }
 

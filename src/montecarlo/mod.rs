@@ -20,10 +20,10 @@ pub mod stats;
 
 pub use sampling::{Draws, NativeDraw, Nominal};
 
+use crate::Real;
 use crate::case::Case;
-use crate::mechanics::network::{Mode, Network, Workspace};
-use crate::mechanics::{Status, mechanical, results};
-use crate::{Real, Vec2};
+use crate::mechanics::network::{Mode, Network};
+use crate::mechanics::{Perturbation, Simulator, Status};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -38,16 +38,13 @@ pub struct Criteria {
     pub prolapse_max_mm: Real,
 }
 
-/// The valve a Monte Carlo samples: a network (with a layout's neochordae
-/// and cuts applied) at its nominal equilibrium.
+/// The valve a Monte Carlo samples: a simulator (with a layout's
+/// neochordae and cuts applied) at its nominal parameters, in its nominal
+/// equilibrium (every sample starts from it) at its nominal peak pressure.
 #[derive(Clone, Copy)]
 pub struct Subject<'a> {
-    /// The network at its nominal parameters.
-    pub net: &'a Network,
-    /// Its nominal equilibrium (every sample starts from it).
-    pub x: &'a [Vec2],
-    /// Nominal peak transmitral pressure, N/mm².
-    pub dp: Real,
+    /// The valve.
+    pub sim: &'a Simulator,
     /// The nominal values a sample changes.
     pub nominal: &'a Nominal,
 }
@@ -121,9 +118,8 @@ pub enum SampleOutcome {
 }
 
 struct Worker {
-    net: Network,
-    ws: Workspace,
-    x: Vec<Vec2>,
+    sim: Simulator,
+    change: Perturbation,
     forces: Vec<Real>,
     critical: Vec<Real>,
 }
@@ -137,7 +133,7 @@ const CHUNK: usize = 32;
 /// count or the order the samples run in.
 pub fn run(subject: &Subject, draws: &Draws, criteria: &Criteria, progress: bool) -> Risk {
     let outcomes = run_range(subject, draws, 0..draws.len(), progress);
-    summarise(subject.net, &outcomes, criteria)
+    summarise(subject.sim.network(), &outcomes, criteria)
 }
 
 /// The outcomes of samples `range` of `draws` (in order), each solved warm
@@ -154,9 +150,8 @@ pub fn run_range(
         .with_min_len(CHUNK)
         .map_init(
             || Worker {
-                net: subject.net.clone(),
-                ws: Workspace::new(subject.net),
-                x: subject.x.to_vec(),
+                sim: subject.sim.fork(),
+                change: Perturbation::default(),
                 forces: Vec::new(),
                 critical: Vec::new(),
             },
@@ -184,25 +179,26 @@ fn progress_bar(n: usize, show: bool) -> indicatif::ProgressBar {
 }
 
 fn sample(subject: &Subject, draws: &Draws, w: &mut Worker, i: usize) -> SampleOutcome {
-    w.x.copy_from_slice(subject.x);
-    subject.nominal.apply(&mut w.net, &mut w.x, draws, i, &mut w.critical);
-    let dp = subject.dp * draws.samples[i].pressure_factor;
-    let rep = mechanical::resolve_warm_changed(&w.net, &mut w.x, dp, &mut w.ws);
+    w.sim.set_positions(subject.sim.positions());
+    subject.nominal.perturbation(subject.sim.network(), draws, i, &mut w.change, &mut w.critical);
+    w.sim.apply(&w.change);
+    w.sim.set_pressure(subject.sim.pressure() * draws.samples[i].pressure_factor);
+    let rep = w.sim.solve_warm_changed();
     match rep.status {
         Status::Converged => {}
         Status::Flail { .. } => return SampleOutcome::Flail,
         _ => return SampleOutcome::Failed,
     }
-    w.forces.clear();
-    w.forces.extend((0..w.net.segments.len()).map(|k| results::segment_force(&w.net, k, &w.x)));
-    let mut forces = Vec::with_capacity(w.net.chordae.len());
-    let mut ruptured = Vec::with_capacity(w.net.chordae.len());
-    for (c, ch) in w.net.chordae.iter().enumerate() {
-        let f = ch.segments.clone().map(|k| w.forces[k]).fold(0.0, Real::max);
+    w.sim.segment_forces_into(&mut w.forces);
+    let net = w.sim.network();
+    let mut forces = Vec::with_capacity(net.chordae.len());
+    let mut ruptured = Vec::with_capacity(net.chordae.len());
+    for (c, ch) in net.chordae.iter().enumerate() {
+        let f = ch.force(&w.forces);
         forces.push(f);
         ruptured.push(!ch.ruptured && f >= w.critical[c]);
     }
-    let (coaptation_mm, prolapse_mm) = results::closure(&w.net, &w.x);
+    let (coaptation_mm, prolapse_mm) = w.sim.closure();
     SampleOutcome::Converged { forces, ruptured, coaptation_mm, prolapse_mm }
 }
 
@@ -292,21 +288,22 @@ pub enum RiskError {
 /// the limits of its `[plan]` (or their defaults).
 pub fn valve_risk(case: &Case, progress: bool) -> Result<Risk, RiskError> {
     let plan = case.plan.clone().unwrap_or_default();
-    let net = Network::build(case, Mode::Mechanical);
-    let mut ws = Workspace::new(&net);
-    let mut x = net.ref_pos.clone();
-    let dp = case.pressure.peak_mmhg * crate::MMHG_TO_N_PER_MM2;
-    let rep = mechanical::solve_from_rest(&net, &mut x, dp, &mut ws);
+    let mut sim = Simulator::build(case, Mode::Mechanical);
+    let rep = sim.solve_from_rest();
     match rep.status {
         Status::Converged => {}
         // A flail valve has no equilibrium to start from: its samples
         // start from the reference geometry (most will be flail too).
-        Status::Flail { .. } => x.copy_from_slice(&net.ref_pos),
+        Status::Flail { .. } => {
+            let rest = sim.network().ref_pos.clone();
+            sim.set_positions(&rest);
+        }
         _ => return Err(RiskError::Nominal(format!("{}: {}", rep.status.as_str(), rep.status.detail()))),
     }
-    let neo = sampling::case_neochordae(&net, case.chordae.len());
+    let net = sim.network();
+    let neo = sampling::case_neochordae(net, case.chordae.len());
     let draws = Draws::caching(case, &case.uncertainty, plan.tissue_limits, neo.len());
-    let nominal = Nominal::new(&net, case.chordae.len(), &neo);
+    let nominal = Nominal::new(net, case.chordae.len(), &neo);
     let criteria = Criteria { coaptation_min_mm: plan.coaptation_min_mm, prolapse_max_mm: plan.prolapse_max_mm };
-    Ok(run(&Subject { net: &net, x: &x, dp, nominal: &nominal }, &draws, &criteria, progress))
+    Ok(run(&Subject { sim: &sim, nominal: &nominal }, &draws, &criteria, progress))
 }

@@ -20,6 +20,7 @@
 
 use super::rng::{Key, lognormal_at};
 use crate::case::{Case, ChordaKind, TissueLimits, Uncertainty};
+use crate::mechanics::Perturbation;
 use crate::mechanics::network::Network;
 use crate::tissue::table1::{E1, E1_SD, E2, E2_SD, EP, EP_SD};
 use crate::tissue::{CrossSectionClass, SegmentLaw, TissueState, critical_force};
@@ -351,40 +352,53 @@ impl Nominal {
         }
     }
 
-    /// Applies sample `i` of `draws` to `net` and the positions `x`
-    /// (papillary tips moved), from the nominal state. Returns the sampled
-    /// F* of every network chorda (neochordae: the suture limit).
-    pub fn apply(&self, net: &mut Network, x: &mut [Vec2], draws: &Draws, i: usize, out_critical: &mut Vec<Real>) {
+    /// What sample `i` of `draws` changes from the nominal state (no
+    /// state carries over from one sample to the next), into `out`: the
+    /// sampled laws and rest lengths (a rest length the case derived from
+    /// its geometry follows its sampled papillary tip; a neochord's sewn
+    /// length is nominal + error, its stiffness E S / sewn), the tips'
+    /// positions and the leaflet factor. Writes the sampled F* of every
+    /// network chorda of `net` (neochordae: the suture limit) into
+    /// `out_critical`.
+    pub fn perturbation(
+        &self,
+        net: &Network,
+        draws: &Draws,
+        i: usize,
+        out: &mut Perturbation,
+        out_critical: &mut Vec<Real>,
+    ) {
         let d = &draws.samples[i];
         // Papillary tips.
-        for (k, &g) in net.papillary_nodes.iter().enumerate() {
-            let p = self.papillary[k] + d.papillary_offset[k];
-            x[g as usize] = p;
-        }
+        out.papillary.clear();
+        out.papillary.extend(self.papillary.iter().zip(&d.papillary_offset).map(|(p, o)| p + o));
         // Native segments: law and (derived) rest length.
-        for (k, s) in net.segments.iter_mut().enumerate() {
-            s.law = self.laws[k];
-            s.rest = self.rests[k];
+        out.laws.clear();
+        out.rests.clear();
+        for (k, s) in net.segments.iter().enumerate() {
+            let mut law = self.laws[k];
+            let mut rest = self.rests[k];
             if let Some(c) = self.native_of[s.chorda]
                 && let Some(l) = d.laws[c]
             {
-                s.law = l;
+                law = l;
             }
             if let Some((pm, other)) = self.derived[k] {
-                s.rest = (self.papillary[pm] + d.papillary_offset[pm] - other).norm();
+                rest = (self.papillary[pm] + d.papillary_offset[pm] - other).norm();
             }
+            out.laws.push(law);
+            out.rests.push(rest);
         }
         // Neochordae: sewn length = nominal + error, c = E S / sewn.
         for (k, &(seg, l)) in self.neo.iter().enumerate() {
             let sewn = (l + draws.length_error(i, k + 1)).max(0.1);
-            let s = &mut net.segments[seg];
             if let SegmentLaw::Linear { c } = self.laws[seg] {
-                s.law = SegmentLaw::Linear { c: c * l / sewn };
+                out.laws[seg] = SegmentLaw::Linear { c: c * l / sewn };
             }
-            s.rest = sewn;
+            out.rests[seg] = sewn;
         }
         // Leaflet modulus.
-        net.leaflets.set_modulus_scale(d.leaflet_factor);
+        out.leaflet_factor = d.leaflet_factor;
         out_critical.clear();
         for (c, ch) in net.chordae.iter().enumerate() {
             out_critical.push(match self.native_of[c] {
@@ -394,15 +408,14 @@ impl Nominal {
         }
     }
 
-    /// Restores the nominal state in `net` and `x`'s papillary tips.
-    pub fn restore(&self, net: &mut Network, x: &mut [Vec2]) {
-        for (k, s) in net.segments.iter_mut().enumerate() {
-            s.law = self.laws[k];
-            s.rest = self.rests[k];
-        }
-        net.leaflets.set_modulus_scale(1.0);
-        for (k, &g) in net.papillary_nodes.iter().enumerate() {
-            x[g as usize] = self.papillary[k];
+    /// The nominal state as a [`Perturbation`] (every sample's change
+    /// undone).
+    pub fn nominal(&self) -> Perturbation {
+        Perturbation {
+            laws: self.laws.clone(),
+            rests: self.rests.clone(),
+            papillary: self.papillary.clone(),
+            leaflet_factor: 1.0,
         }
     }
 }

@@ -6,9 +6,9 @@
 
 use super::evaluate::{self, Evaluator, Metrics};
 use super::layout::{Layout, NeoSpec};
+use crate::Real;
 use crate::case::spans::{FieldPath, SpanIndex};
 use crate::case::{Case, CaseError, ChordaKind, Issue, SegmentRef};
-use crate::{Real, Vec2};
 use rayon::prelude::*;
 use serde::Deserialize;
 use std::path::Path;
@@ -133,8 +133,8 @@ pub fn compare(
     let t0 = Instant::now();
     let loads = evaluate::load_cases(case)
         .map_err(|e| super::search::PlanError::LoadCase(case.source.display().to_string(), e))?;
-    let (base_net, base_x): (_, Vec<Vec2>) = evaluate::base(case);
-    let path = evaluate::base_path(case, &base_net);
+    let base = evaluate::base(case);
+    let path = evaluate::base_path(&base);
     let plan = evaluate::plan_of(case);
     let draws = (risk && case.uncertainty.samples > 0)
         .then(|| crate::montecarlo::Draws::new(case, &case.uncertainty, plan.tissue_limits));
@@ -153,7 +153,7 @@ pub fn compare(
         .map_init(
             || None::<Evaluator>,
             |_, l| {
-                let mut ev = Evaluator::new(case, &base_net, &base_x, &l.layout);
+                let mut ev = Evaluator::new(case, &base, &l.layout);
                 ev.set_load_cases(&loads);
                 ev.set_base_path(path.clone());
                 ev.canonical = true;

@@ -5,8 +5,8 @@
 
 use super::layout::{Layout, cut_name};
 use crate::case::{Case, ChordaKind, Objective, Plan, TissueLimits};
-use crate::mechanics::network::{Mode, Network, Workspace};
-use crate::mechanics::{Status, mechanical, results};
+use crate::mechanics::network::{Mode, Network};
+use crate::mechanics::{Simulator, Status, mechanical, results};
 use crate::montecarlo::{self, Criteria, Draws, Nominal, Risk, Subject};
 use crate::tissue::{Suture, TissueState, critical_force};
 use crate::{MMHG_TO_N_PER_MM2, Real, Vec2};
@@ -92,11 +92,9 @@ impl Metrics {
 /// own network and workspace and warm-starts each solve from the last.
 #[derive(Clone)]
 pub struct Evaluator {
-    net: Network,
-    ws: Workspace,
-    x: Vec<Vec2>,
+    /// The repaired valve: its network, workspace, state and base path.
+    sim: Simulator,
     start: Vec<Vec2>,
-    dp: Real,
     neo_segments: Vec<usize>,
     suture: Suture,
     /// Allowed force per chorda (F*/safety factor), N.
@@ -114,8 +112,6 @@ pub struct Evaluator {
     n_native: usize,
     /// Load cases checked besides rest: (name, peak mmHg).
     loads: Vec<(String, Real)>,
-    /// The base valve's path from rest, resumed by the canonical solves.
-    base_path: Option<std::sync::Arc<mechanical::BasePath>>,
     /// The outcomes of the last Monte Carlo: (lengths, settings with the
     /// sample count zeroed, outcomes in sample order).
     mc_cache: Option<(Vec<Real>, crate::case::Uncertainty, Vec<montecarlo::SampleOutcome>)>,
@@ -242,49 +238,29 @@ pub fn plan_of(case: &Case) -> Plan {
 /// case draws it ([`mechanical::WarmBase`]): the layouts' neochordae then
 /// only have to hold it near there, instead of every layout solving from
 /// rest.
-pub fn base(case: &Case) -> (Network, Vec<Vec2>) {
-    let net = Network::build(case, Mode::Mechanical);
-    let mut ws = Workspace::new(&net);
-    let wb = mechanical::WarmBase::of(&net, case.pressure.peak_mmhg * MMHG_TO_N_PER_MM2, &mut ws);
-    (net, wb.x)
+pub fn base(case: &Case) -> Simulator {
+    let mut sim = Simulator::build(case, Mode::Mechanical);
+    sim.solve_warm_base();
+    sim
 }
 
 /// The base valve's recorded path from rest at peak pressure: the reported
 /// (canonical) solves of every layout resume it
 /// ([`mechanical::solve_from_base`]), bit for bit the solve from rest, at a
 /// fraction of its cost. Recorded once per case.
-pub fn base_path(case: &Case, net: &Network) -> std::sync::Arc<mechanical::BasePath> {
-    let mut ws = Workspace::new(net);
-    std::sync::Arc::new(mechanical::BasePath::record(net, case.pressure.peak_mmhg * MMHG_TO_N_PER_MM2, &mut ws))
+pub fn base_path(base: &Simulator) -> std::sync::Arc<mechanical::BasePath> {
+    base.record_base_path()
 }
 
 impl Evaluator {
     /// The evaluator of `layout` on `case` (base network and solution from
     /// [`base`]). Neochordae are added as chordae named N1, N2, … (or
     /// plan-N1 … when the case uses those names).
-    pub fn new(case: &Case, base_net: &Network, base_x: &[Vec2], layout: &Layout) -> Self {
+    pub fn new(case: &Case, base: &Simulator, layout: &Layout) -> Self {
         let plan = plan_of(case);
-        let mut net = base_net.clone();
-        for c in &layout.cuts {
-            let k = net.chordae[c.chorda].segments.start + c.segment;
-            net.segments[k].active = false;
-        }
-        let prefix = if case.chordae.iter().any(|c| c.name.starts_with('N')) { "plan-N" } else { "N" };
-        let mut neo_segments = Vec::new();
-        for (i, n) in layout.neos.iter().enumerate() {
-            let anchor = net.papillary_nodes[n.anchor];
-            let attach = net.leaflet_nodes[n.attach.0 as usize][n.attach.1];
-            let l = if n.length_mm > 0.0 { n.length_mm } else { plan.length_mm.1 };
-            let ci = net.add_neochord(
-                format!("{prefix}{}", i + 1),
-                anchor,
-                attach,
-                l,
-                plan.suture.stiffness(l),
-                plan.suture.limit_n,
-            );
-            neo_segments.push(net.chordae[ci].segments.start);
-        }
+        let sim = base.repaired(&layout.apply(case));
+        let net = sim.network();
+        let neo_segments = net.chordae[case.chordae.len()..].iter().map(|c| c.segments.start).collect();
         let sf = plan.safety_factor;
         let mut critical = Vec::new();
         for (i, ch) in net.chordae.iter().enumerate() {
@@ -301,16 +277,10 @@ impl Evaluator {
             critical.push(f);
         }
         let allowed = critical.iter().map(|f| f / sf).collect();
-        let dp = case.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
-        let ws = Workspace::new(&net);
-        let x = base_x.to_vec();
         // Nodes added by the layout: none (neochordae join existing nodes).
         Evaluator {
-            start: x.clone(),
-            x,
-            ws,
-            net,
-            dp,
+            start: sim.positions().to_vec(),
+            sim,
             neo_segments,
             suture: plan.suture,
             allowed,
@@ -320,7 +290,6 @@ impl Evaluator {
             canonical: false,
             n_native: case.chordae.len(),
             loads: Vec::new(),
-            base_path: None,
             mc_cache: None,
         }
     }
@@ -335,17 +304,13 @@ impl Evaluator {
             // `compare` and a re-run report the same equilibrium (with
             // contact and follower pressure a valve can have more than one,
             // and a chain of warm starts could walk onto another branch).
-            self.x.copy_from_slice(&self.net.ref_pos);
-            match &self.base_path {
-                Some(b) => mechanical::solve_from_base(&self.net, b, &mut self.x, self.dp, &mut self.ws),
-                None => mechanical::solve_from_rest(&self.net, &mut self.x, self.dp, &mut self.ws),
-            }
+            self.sim.solve_from_rest()
         } else {
             // The optimiser's inner loop: warm start from the last solve.
-            mechanical::resolve_warm(&self.net, &mut self.x, self.dp, &mut self.ws)
+            self.sim.solve_warm()
         };
         if !rep.status.is_converged() {
-            self.x.copy_from_slice(&self.start);
+            self.sim.set_positions(&self.start);
             return Metrics::failed(rep.status, rep.residual_n);
         }
         self.metrics(rep.residual_n)
@@ -354,7 +319,7 @@ impl Evaluator {
     fn set_lengths(&mut self, lengths: &[Real]) {
         for (k, &l) in lengths.iter().enumerate() {
             let seg = self.neo_segments[k];
-            self.net.set_neochord_length(seg, l, self.suture.stiffness(l));
+            self.sim.set_neochord_length(seg, l, self.suture.stiffness(l));
         }
     }
 
@@ -387,12 +352,12 @@ impl Evaluator {
         if !m.status.is_converged() {
             return None;
         }
-        let mut neo = montecarlo::sampling::case_neochordae(&self.net, self.n_native);
+        let mut neo = montecarlo::sampling::case_neochordae(self.sim.network(), self.n_native);
         neo.extend(self.neo_segments.iter().copied().zip(lengths.iter().copied()));
-        let nominal = Nominal::new(&self.net, self.n_native, &neo);
+        let nominal = Nominal::new(self.sim.network(), self.n_native, &neo);
         let criteria =
             Criteria { coaptation_min_mm: self.plan.coaptation_min_mm, prolapse_max_mm: self.plan.prolapse_max_mm };
-        let subject = Subject { net: &self.net, x: &self.x, dp: self.dp, nominal: &nominal };
+        let subject = Subject { sim: &self.sim, nominal: &nominal };
         // The samples already run at these lengths with the same draws (a
         // screening run is a prefix of the full one): reused, not re-solved.
         let mut key = draws.settings.clone();
@@ -412,14 +377,14 @@ impl Evaluator {
             }
             // A stage the cache already covers is judged on exactly its own
             // samples, as if it had been run.
-            let r = montecarlo::summarise(&self.net, &outcomes[..end], &criteria);
+            let r = montecarlo::summarise(self.sim.network(), &outcomes[..end], &criteria);
             let done = stop(&r);
             risk = Some(r);
             if done {
                 break;
             }
         }
-        let risk = risk.or_else(|| Some(montecarlo::summarise(&self.net, &outcomes, &criteria)));
+        let risk = risk.or_else(|| Some(montecarlo::summarise(self.sim.network(), &outcomes, &criteria)));
         self.mc_cache = Some((lengths.to_vec(), key, outcomes));
         risk
     }
@@ -434,12 +399,14 @@ impl Evaluator {
     pub fn linearise(&mut self) -> Option<Linearisation> {
         use crate::mechanics::sensitivity::{self, RestLength};
         let params: Vec<RestLength> = self.neo_segments.iter().map(|&k| RestLength::Suture { segment: k }).collect();
-        let sens = sensitivity::rest_lengths(&self.net, &self.x, self.dp, &params, &mut self.ws).ok()?;
-        let forces = results::static_forces(&self.net, &self.x);
+        let sens = self.sim.sensitivities(&params).ok()?;
+        let forces = self.sim.segment_forces();
         let k = params.len();
-        let mut chorda_force = Vec::with_capacity(self.net.chordae.len());
-        let mut chorda_grad = Vec::with_capacity(self.net.chordae.len());
-        for ch in &self.net.chordae {
+        let net = self.sim.network();
+        let x = self.sim.positions();
+        let mut chorda_force = Vec::with_capacity(net.chordae.len());
+        let mut chorda_grad = Vec::with_capacity(net.chordae.len());
+        for ch in &net.chordae {
             let (mut f, mut arg) = (0.0, None);
             for j in ch.segments.clone() {
                 if forces[j] > f {
@@ -453,10 +420,9 @@ impl Evaluator {
                 None => vec![0.0; k],
             });
         }
-        let (coapt, prolapse) = results::closure(&self.net, &self.x);
-        let net = &self.net;
+        let (coapt, prolapse) = self.sim.closure();
         let coapt_of = |y: &[Vec2]| results::closure(net, y).0;
-        let coapt_grad = sens.iter().map(|s| sensitivity::directional(coapt_of, &self.x, &s.dx, 1e-6)).collect();
+        let coapt_grad = sens.iter().map(|s| sensitivity::directional(coapt_of, x, &s.dx, 1e-6)).collect();
         let prolapse_grad = sens.iter().map(|s| s.dprolapse).collect();
         Some(Linearisation {
             chorda_force,
@@ -478,24 +444,26 @@ impl Evaluator {
             .cuts
             .iter()
             .map(|c| {
-                let k = self.net.chordae[c.chorda].segments.start + c.segment;
-                let s = &self.net.segments[k];
-                let l = (self.x[s.b as usize] - self.x[s.a as usize]).norm();
+                let (net, x) = (self.sim.network(), self.sim.positions());
+                let k = net.chordae[c.chorda].segments.start + c.segment;
+                let s = &net.segments[k];
+                let l = (x[s.b as usize] - x[s.a as usize]).norm();
                 s.law.static_tension(l - s.rest).0
             })
             .collect()
     }
 
     fn metrics(&self, residual_n: Real) -> Metrics {
-        let forces = results::static_forces(&self.net, &self.x);
+        let forces = self.sim.segment_forces();
+        let net = self.sim.network();
         let mut peak = (0.0, 0usize);
         let mut umax: Real = 0.0;
-        let mut chorda_forces = Vec::with_capacity(self.net.chordae.len());
+        let mut chorda_forces = Vec::with_capacity(net.chordae.len());
         let mut violations = Vec::new();
         let mut violation = 0.0;
-        let mut constraints = Vec::with_capacity(self.net.chordae.len() + 2);
-        for (i, ch) in self.net.chordae.iter().enumerate() {
-            let f = ch.segments.clone().map(|k| forces[k]).fold(0.0, Real::max);
+        let mut constraints = Vec::with_capacity(net.chordae.len() + 2);
+        for (i, ch) in net.chordae.iter().enumerate() {
+            let f = ch.force(&forces);
             chorda_forces.push(f);
             if f > peak.0 {
                 peak = (f, i);
@@ -508,7 +476,7 @@ impl Evaluator {
                 violations.push(format!("{} at {:.4} N above its limit {:.4} N", ch.name, f, self.allowed[i]));
             }
         }
-        let (coapt, prolapse) = results::closure(&self.net, &self.x);
+        let (coapt, prolapse) = self.sim.closure();
         let gc = (self.plan.coaptation_min_mm - coapt) / self.plan.coaptation_min_mm.max(1.0);
         constraints.push(gc);
         if gc > 0.0 {
@@ -526,7 +494,7 @@ impl Evaluator {
             status: Status::Converged,
             residual_n,
             peak_force_n: peak.0,
-            peak_chorda: self.net.chordae[peak.1].name.clone(),
+            peak_chorda: net.chordae[peak.1].name.clone(),
             max_utilisation: umax,
             cv: results::cv(chorda_forces.into_iter()),
             coaptation_mm: coapt,
@@ -558,13 +526,13 @@ impl Evaluator {
         if self.loads.is_empty() || !m.status.is_converged() {
             return m;
         }
-        let nominal_x = self.x.clone();
-        let rest_dp = self.dp;
+        let nominal_x = self.sim.positions().to_vec();
+        let rest_dp = self.sim.pressure();
         let loads = self.loads.clone();
         for (name, mmhg) in loads {
-            self.dp = mmhg * MMHG_TO_N_PER_MM2;
+            self.sim.set_pressure(mmhg * MMHG_TO_N_PER_MM2);
             let c = self.eval(lengths);
-            self.dp = rest_dp;
+            self.sim.set_pressure(rest_dp);
             if !c.feasible {
                 m.feasible = false;
                 m.violation += c.violation.min(1e3);
@@ -584,17 +552,17 @@ impl Evaluator {
                 coaptation_mm: c.coaptation_mm,
                 prolapse_mm: c.prolapse_mm,
             });
-            self.x.copy_from_slice(&nominal_x);
+            self.sim.set_positions(&nominal_x);
         }
         self.set_lengths(lengths);
-        self.x.copy_from_slice(&nominal_x);
+        self.sim.set_positions(&nominal_x);
         m
     }
 
     /// The base valve's recorded path ([`base_path`]): canonical solves
     /// resume it instead of solving from rest (the same numbers).
     pub fn set_base_path(&mut self, path: std::sync::Arc<mechanical::BasePath>) {
-        self.base_path = Some(path);
+        self.sim.set_base_path(path);
     }
 
     /// The load cases every evaluation also checks: (name, peak transmitral
@@ -610,7 +578,7 @@ impl Evaluator {
         if tol <= 0.0 || lengths.is_empty() || !m.status.is_converged() {
             return m;
         }
-        let nominal_x = self.x.clone();
+        let nominal_x = self.sim.positions().to_vec();
         let mut l = lengths.to_vec();
         let mut bad = false;
         for off in band_offsets(lengths.len(), tol) {
@@ -642,7 +610,7 @@ impl Evaluator {
         }
         // Leave the state at the nominal lengths (their equilibrium).
         self.set_lengths(lengths);
-        self.x.copy_from_slice(&nominal_x);
+        self.sim.set_positions(&nominal_x);
         m
     }
 
@@ -652,15 +620,16 @@ impl Evaluator {
         self.neo_segments
             .iter()
             .map(|&k| {
-                let s = &self.net.segments[k];
-                (self.net.ref_pos[s.b as usize] - self.net.ref_pos[s.a as usize]).norm()
+                let net = self.sim.network();
+                let s = &net.segments[k];
+                (net.ref_pos[s.b as usize] - net.ref_pos[s.a as usize]).norm()
             })
             .collect()
     }
 
     /// Forces of the layout's neochordae at the last solve, N.
     pub fn neo_forces(&self) -> Vec<Real> {
-        self.neo_segments.iter().map(|&k| results::segment_force(&self.net, k, &self.x)).collect()
+        self.neo_segments.iter().map(|&k| self.sim.segment_force(k)).collect()
     }
 
     /// The plan settings in use.
@@ -670,12 +639,12 @@ impl Evaluator {
 
     /// The network with the layout applied (for pictures).
     pub fn network(&self) -> &Network {
-        &self.net
+        self.sim.network()
     }
 
     /// Positions of the last solve.
     pub fn positions(&self) -> &[Vec2] {
-        &self.x
+        self.sim.positions()
     }
 
     /// Returns to an earlier solve: the neochordae at `lengths` and the
@@ -684,7 +653,7 @@ impl Evaluator {
     /// solving again.
     pub fn restore(&mut self, lengths: &[Real], x: &[Vec2]) {
         self.set_lengths(lengths);
-        self.x.copy_from_slice(x);
+        self.sim.set_positions(x);
     }
 
     /// Names of the cuts of a layout.

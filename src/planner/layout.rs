@@ -1,7 +1,8 @@
 //! Layouts: the discrete part of a plan.
 
 use crate::Real;
-use crate::case::{Case, SegmentRef, Side};
+use crate::case::{Case, Chorda, ChordaKind, ChordaState, PointRef, Segment, SegmentRef, Side};
+use crate::tissue::{SegmentLaw, TissueState};
 
 /// One neochord of a layout: anchored on a papillary tip, sewn to a leaflet
 /// node, with its length (mm; the optimiser's variable).
@@ -25,6 +26,46 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// `case` with this layout applied: the one way a layout becomes a
+    /// repair. Its cuts are marked on the case's segments, and each
+    /// neochord is a chorda of its own named N1, N2, … (plan-N1 … when the
+    /// case uses those names), a suture of the case's `[plan]` from its
+    /// papillary tip to its leaflet node, at its length (the plan's longest
+    /// length when it has none yet). The simulator builds the repaired
+    /// valve from it ([`crate::mechanics::Simulator::repaired`]), so do the
+    /// cycle, the pictures and the report.
+    pub fn apply(&self, case: &Case) -> Case {
+        let plan = case.plan.clone().unwrap_or_default();
+        let mut c = case.clone();
+        for cut in &self.cuts {
+            c.chordae[cut.chorda].segments[cut.segment].cut = true;
+        }
+        let prefix = if case.chordae.iter().any(|ch| ch.name.starts_with('N')) { "plan-N" } else { "N" };
+        for (i, n) in self.neos.iter().enumerate() {
+            let s = plan.suture;
+            let l = if n.length_mm > 0.0 { n.length_mm } else { plan.length_mm.1 };
+            c.chordae.push(Chorda {
+                name: format!("{prefix}{}", i + 1),
+                kind: ChordaKind::Neochord,
+                inner: Vec::new(),
+                segments: vec![Segment {
+                    from: PointRef::Papillary(n.anchor),
+                    to: PointRef::Leaflet { side: n.attach.0, node: n.attach.1 },
+                    rest_mm: l,
+                    rest_given: true,
+                    law: SegmentLaw::Linear { c: s.stiffness(l) },
+                    cut: false,
+                }],
+                cross_section_mm2: s.area_mm2(),
+                tissue: TissueState::Healthy,
+                state: ChordaState::Intact,
+                suture: Some(s),
+                critical_n: s.limit_n,
+            });
+        }
+        c
+    }
+
     /// The neochordae as "ANCHOR>AL:k" items, for tables.
     pub fn describe(&self, case: &Case) -> String {
         let mut parts: Vec<String> = self

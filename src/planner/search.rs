@@ -8,12 +8,12 @@
 use super::evaluate::{self, Evaluator, Metrics};
 use super::layout::{self, Layout};
 use super::{optimise, rank, robust};
-use crate::case::{Case, Chorda, ChordaKind, ChordaState, Objective, Plan, PointRef, Segment, Side};
+use crate::Real;
+use crate::case::{Case, Objective, Plan, Side};
+use crate::mechanics::Simulator;
 use crate::mechanics::cycle::{self, CycleSettings};
-use crate::mechanics::network::{Mode, Network};
+use crate::mechanics::network::Mode;
 use crate::montecarlo::{Draws, Risk};
-use crate::tissue::{SegmentLaw, TissueState};
-use crate::{Real, Vec2};
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::time::Instant;
@@ -170,9 +170,9 @@ struct Candidate {
 fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanError> {
     let t0 = Instant::now();
     let plan = evaluate::plan_of(case);
-    let (base_net, base_x) = base_checked(case)?;
+    let base = base_checked(case)?;
     let loads = evaluate::load_cases(case).map_err(|e| PlanError::LoadCase(case.source.display().to_string(), e))?;
-    let path = evaluate::base_path(case, &base_net);
+    let path = evaluate::base_path(&base);
     let stages = layout::enumerate(case);
     let total: usize = stages.iter().map(|s| s.len()).sum();
     let pb = progress_bar(total, settings.progress);
@@ -189,7 +189,7 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         let results: Vec<(Candidate, usize, bool)> = stage
             .par_iter()
             .map(|lay| {
-                let mut ev = Evaluator::new(case, &base_net, &base_x, lay);
+                let mut ev = Evaluator::new(case, &base, lay);
                 ev.set_load_cases(&loads);
                 ev.set_base_path(path.clone());
                 let cuts_key = format!("{:?}", lay.cuts);
@@ -258,8 +258,7 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     let batch = rayon::current_num_threads().max(1);
     let ctx = Finish {
         case,
-        base_net: &base_net,
-        base_x: &base_x,
+        base: &base,
         plan: &plan,
         draws: draws.as_ref(),
         screen: screen.as_ref(),
@@ -324,7 +323,7 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
             .map(|r| {
                 let short = r.risk.as_ref().is_some_and(|k| k.samples < d.len());
                 short.then(|| {
-                    let mut ev = Evaluator::new(case, &base_net, &base_x, &r.layout);
+                    let mut ev = Evaluator::new(case, &base, &r.layout);
                     ev.set_load_cases(&loads);
                     ev.set_base_path(path.clone());
                     let l: Vec<Real> = r.layout.neos.iter().map(|n| n.length_mm).collect();
@@ -416,8 +415,7 @@ fn enough(done: &[Ranked], top: usize, tie_rel: Real, next: Real) -> bool {
 /// What finishing a candidate needs.
 struct Finish<'a> {
     case: &'a Case,
-    base_net: &'a Network,
-    base_x: &'a [Vec2],
+    base: &'a Simulator,
     plan: &'a Plan,
     draws: Option<&'a Draws>,
     screen: Option<&'a Draws>,
@@ -434,7 +432,7 @@ impl Finish<'_> {
     fn finish(&self, c: &Candidate) -> (Ranked, usize) {
         let plan = self.plan;
         let tol = plan.length_tolerance_mm;
-        let mut ev = Evaluator::new(self.case, self.base_net, self.base_x, &c.layout);
+        let mut ev = Evaluator::new(self.case, self.base, &c.layout);
         ev.set_load_cases(self.loads);
         ev.set_base_path(self.path.clone());
         ev.canonical = true;
@@ -509,7 +507,7 @@ impl Finish<'_> {
         if !r.metrics.feasible || lengths.is_empty() {
             return 0;
         }
-        let mut ev = Evaluator::new(self.case, self.base_net, self.base_x, &r.layout);
+        let mut ev = Evaluator::new(self.case, self.base, &r.layout);
         ev.set_load_cases(self.loads);
         ev.set_base_path(self.path.clone());
         ev.canonical = true;
@@ -530,14 +528,14 @@ impl Finish<'_> {
     }
 }
 
-fn base_checked(case: &Case) -> Result<(Network, Vec<Vec2>), PlanError> {
-    let (net, x) = evaluate::base(case);
-    let mut ev = Evaluator::new(case, &net, &x, &Layout::default());
+fn base_checked(case: &Case) -> Result<Simulator, PlanError> {
+    let base = evaluate::base(case);
+    let mut ev = Evaluator::new(case, &base, &Layout::default());
     let m = ev.eval(&[]);
     if !m.status.is_converged() && !matches!(m.status, crate::mechanics::Status::Flail { .. }) {
         return Err(PlanError::Base(case.source.display().to_string(), m.status.detail()));
     }
-    Ok((net, x))
+    Ok(base)
 }
 
 /// Which of the points (feasible, peak force, cv) are feasible and not
@@ -567,34 +565,7 @@ fn mark_pareto<T>(r: &mut [T], metrics: impl Fn(&T) -> &Metrics, pareto: impl Fn
 /// The case with a layout's neochordae and cuts, as a case file would say
 /// it (for the cycle re-check and for pictures).
 pub fn apply_layout(case: &Case, lay: &Layout) -> Case {
-    let plan = evaluate::plan_of(case);
-    let mut c = case.clone();
-    for cut in &lay.cuts {
-        c.chordae[cut.chorda].segments[cut.segment].cut = true;
-    }
-    let prefix = if case.chordae.iter().any(|ch| ch.name.starts_with('N')) { "plan-N" } else { "N" };
-    for (i, n) in lay.neos.iter().enumerate() {
-        let s = plan.suture;
-        c.chordae.push(Chorda {
-            name: format!("{prefix}{}", i + 1),
-            kind: ChordaKind::Neochord,
-            inner: Vec::new(),
-            segments: vec![Segment {
-                from: PointRef::Papillary(n.anchor),
-                to: PointRef::Leaflet { side: n.attach.0, node: n.attach.1 },
-                rest_mm: n.length_mm,
-                rest_given: true,
-                law: SegmentLaw::Linear { c: s.stiffness(n.length_mm) },
-                cut: false,
-            }],
-            cross_section_mm2: s.area_mm2(),
-            tissue: TissueState::Healthy,
-            state: ChordaState::Intact,
-            suture: Some(s),
-            critical_n: s.limit_n,
-        });
-    }
-    c
+    lay.apply(case)
 }
 
 /// Runs the full viscoelastic cycle of a plan; a rupture (or a failed
