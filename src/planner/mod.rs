@@ -11,6 +11,8 @@
 //! - [`sqp`]: sequential quadratic steps (clarabel) on the sensitivities,
 //!   for the lengths of several neochordae.
 //! - [`rank`]: the chance-constrained, tie-aware ranking.
+//! - [`ranked`]: what search, rank and robust share: one ranked plan and
+//!   the force below which a neochord carries nothing.
 //! - [`search`]: the whole plan: enumeration, optimisation, folding, risk,
 //!   windows, ranking.
 //! - [`compare`]: given layouts evaluated side by side.
@@ -22,10 +24,12 @@ pub mod evaluate;
 pub mod layout;
 pub mod optimise;
 pub mod rank;
+pub mod ranked;
 pub mod robust;
 pub mod search;
 pub mod sqp;
 
 pub use evaluate::{Evaluator, Metrics};
 pub use layout::{Layout, NeoSpec};
-pub use search::{PlanResult, PlanSettings, Ranked, plan};
+pub use ranked::Ranked;
+pub use search::{PlanResult, PlanSettings, plan};

@@ -16,8 +16,8 @@
 //! depend on the thread count.
 
 use super::evaluate::Metrics;
+use super::ranked::Ranked;
 use super::robust::tie_threshold;
-use super::search::Ranked;
 use crate::Real;
 use std::cmp::Ordering;
 

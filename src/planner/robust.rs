@@ -20,6 +20,7 @@
 //! [`WINDOW_REACH_MM`] beyond the bounds.
 
 use super::evaluate::Evaluator;
+use super::ranked::MEANINGFUL_FORCE_N;
 use crate::Real;
 use crate::case::Plan;
 use crate::montecarlo::Draws;
@@ -221,7 +222,7 @@ pub fn common_margin(ev: &mut Evaluator, lengths: &[Real], tol: Real, max_margin
 
 /// Whether `lengths` is in the tie band: feasible (with the plan's length
 /// tolerance), objective within `threshold`, and every neochord carrying
-/// at least [`super::search::MEANINGFUL_FORCE_N`] (a slack neochord would
+/// at least [`MEANINGFUL_FORCE_N`] (a slack neochord would
 /// make the plan its own sub-layout). Warm-started solves (the
 /// walk moves in small steps); the chosen lengths are re-solved from rest
 /// before they are reported.
@@ -235,9 +236,7 @@ fn in_band(ev: &mut Evaluator, lengths: &[Real], threshold: Real, limits: (Real,
     let m = ev.eval_robust(lengths, tol);
     ev.canonical = canonical;
     let plan = ev.plan().clone();
-    m.feasible
-        && m.objective(&plan) <= threshold
-        && m.neo_forces_n.iter().all(|f| *f >= super::search::MEANINGFUL_FORCE_N)
+    m.feasible && m.objective(&plan) <= threshold && m.neo_forces_n.iter().all(|f| *f >= MEANINGFUL_FORCE_N)
 }
 
 /// The tie-band threshold of an objective value: within `tie_rel` of it
