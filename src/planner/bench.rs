@@ -61,6 +61,11 @@ pub fn verdict(best: Real, expected: Real, rel_tol: Real) -> Verdict {
     }
 }
 
+/// Whether a bench run fails (exit 1): some case REGRESSED or FAILED.
+pub fn any_failing(res: &[BenchCase]) -> bool {
+    res.iter().any(|r| matches!(r.verdict, Verdict::Regressed | Verdict::Failed))
+}
+
 /// The case files with an `[expected]` table in `dir`, sorted by name.
 /// Invalid case files are errors (a regression record must not skip them).
 pub fn cases_in(dir: &Path) -> Result<Vec<case::Case>, CaseError> {

@@ -1,6 +1,7 @@
 //! Output: the JSON of case-format.md, readable tables, pictures, the guard
 //! that no non-finite number is written, and files written whole or not at
 //! all.
+//! [`text`]: the text the commands print that no other file renders.
 
 pub mod circulation;
 pub mod finite;
@@ -9,6 +10,7 @@ pub mod json;
 pub mod output;
 pub mod svg;
 pub mod table;
+pub mod text;
 pub mod vtk;
 pub mod wiggers;
 
