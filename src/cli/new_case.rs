@@ -1,11 +1,17 @@
 //! `chordplan new`: the options of an echo report, parsed into
-//! [`chordplan::echo::EchoReport`]; the building is the library's.
+//! [`chordplan::echo::EchoReport`], and [`run_new`], which has the library
+//! build the case and writes it.
 
+use super::output::{Fail, Out, check_outputs, note, quiet, write_file};
+use anyhow::Result;
 use chordplan::Real;
 use chordplan::echo::{ChordaeCounts, EchoReport};
+use chordplan::mechanics::Mode;
+use chordplan::mechanics::simulate;
 use chordplan::tissue::TissueState;
 use clap::{Args, ValueEnum};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 /// The measurements of an echo report (mm, degrees, mmHg). Anything not
 /// given takes a published default, named in the case file's comments.
@@ -139,4 +145,50 @@ impl NewArgs {
             ),
         }
     }
+}
+
+/// `chordplan new`: builds the case, warns when the intact valve would not
+/// close, and writes the case file (or stdout).
+pub fn run_new(args: &NewArgs) -> Result<ExitCode> {
+    let report = args.report();
+    let built = chordplan::echo::build(&report).map_err(|e| Fail::Usage(format!("chordplan new: {e}")))?;
+    for w in &built.warnings {
+        if !quiet() {
+            note(&format!("warning: {w}"));
+        }
+    }
+    // The same valve with every chorda intact must close: say so when the
+    // measurements give a slice that does not.
+    let intact = chordplan::echo::EchoReport { ruptured: Vec::new(), elongated: Vec::new(), ..report };
+    if let Ok(b) = chordplan::echo::build(&intact) {
+        let o = simulate::static_solve(&b.case, Mode::Mechanical);
+        match o.summary {
+            Some(m) if m.coaptation_mm >= 4.0 && m.prolapse_mm < 2.0 => {}
+            Some(m) => note(&format!(
+                "warning: with every chorda intact this slice simulates to coaptation {:.2} mm and prolapse {:.2} mm: \
+                 not competent (coaptation >= 4 mm, prolapse < 2 mm); check the measurements",
+                m.coaptation_mm, m.prolapse_mm
+            )),
+            None => note(&format!(
+                "warning: with every chorda intact this slice does not solve ({}): check the measurements",
+                o.report.status.detail()
+            )),
+        }
+    }
+    match args.out.as_deref().filter(|p| p.as_os_str() != "-") {
+        Some(p) => {
+            check_outputs(&[Some(Out::File("--out", p))], &[])?;
+            write_file(p, built.text.as_bytes())?;
+            let c = &built.closure;
+            note(&format!(
+                "wrote {}: tenting {:.2} mm, coaptation zones {:.2} mm (AL) and {:.2} mm (PL); next: chordplan check {0}",
+                p.display(),
+                c.tenting_mm,
+                c.zone_mm[0],
+                c.zone_mm[1]
+            ));
+        }
+        None => write_file(Path::new("-"), built.text.as_bytes())?,
+    }
+    Ok(ExitCode::SUCCESS)
 }
