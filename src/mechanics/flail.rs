@@ -8,6 +8,8 @@ use super::network::{FIXED, Network};
 use crate::{Real, Vec2};
 
 /// A joint that folds by more than this (rad) from its reference angle is
+/// a flail leaflet part: the tip has everted with no chorda holding it.
+pub const FLAIL_FOLD_RAD: Real = std::f64::consts::FRAC_PI_2;
 
 /// Checks, before solving, that every leaflet is held: some intact chorda
 /// connects a papillary tip, through active segments, to a node of that

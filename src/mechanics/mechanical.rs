@@ -16,9 +16,6 @@ use super::newton::{self, NewtonSettings, NewtonStatus};
 use super::{SolveReport, Status};
 use crate::{Real, Vec2};
 
-/// a flail leaflet part: the tip has everted with no chorda holding it.
-pub const FLAIL_FOLD_RAD: Real = std::f64::consts::FRAC_PI_2;
-
 /// Smallest continuation step (fraction of the final pressure).
 const MIN_STEP: Real = 1.0 / 4096.0;
 

@@ -16,6 +16,8 @@
 //! - `circulation.rs`: the outputs of `chordplan circulation` (JSON, CSV,
 //!   summary, the sweep).
 //! - `table.rs`: readable tables for the terminal.
+//! - `text/`: the other text the commands print (the check, cycle, motion
+//!   and bench summaries, the orbit caption), one file each.
 //! - `vtk.rs`: the solved slice as VTK polydata.
 //! - `finite.rs`: the guard that no non-finite number is written.
 //! - `output.rs`: output files and folders, written whole or not at all.
@@ -27,6 +29,7 @@ pub mod json;
 pub mod output;
 pub mod svg;
 pub mod table;
+pub mod text;
 pub mod vtk;
 pub mod wiggers;
 
