@@ -25,97 +25,20 @@
 //! chorda-force error (relative to the largest chorda force, so that a
 //! nearly slack chorda does not dominate) summarises it.
 
+use super::leaflets;
 use super::mechanical;
 use super::network::{Mode, Network, Workspace};
 use super::results;
-use crate::case::{Case, IgaMesh, LeafletModel, PointRef, Side};
+use crate::case::Case;
 use crate::{MMHG_TO_N_PER_MM2, Real};
 
-/// Convergence order of the link chain's chordal forces in the link
-/// length (measured, docs/iga.md).
-pub const LINK_ORDER: Real = 2.0;
-/// Convergence order of the isogeometric leaflets' chordal forces in the
-/// element size at the default degree (measured, docs/iga.md).
-pub const IGA_ORDER: Real = 2.0;
-
-/// `case` with `factor` times as many links per leaflet, on the fitted
-/// leaflet, every leaflet point `AL:k` renamed `AL:(factor k)`, rest lengths
-/// taken from the geometry re-derived. The leaflet model becomes the link
-/// chain. `factor` 1 keeps the link chain of the case as it is.
-pub fn with_links(case: &Case, factor: usize) -> Case {
-    let mut c = case.clone();
-    let f = factor.max(1);
-    if f == 1 && case.leaflet_model == LeafletModel::Links {
-        return c;
-    }
-    c.leaflet_model = LeafletModel::Links;
-    for l in c.leaflets.iter_mut() {
-        l.links *= f;
-        l.nodes = crate::geometry::leaflet::stations_on_fit(&l.points_mm, l.links);
-    }
-    remap_nodes(&mut c, f);
-    rederive_rest(&mut c);
-    c
-}
-
-/// `case` with isogeometric leaflets of `mesh` (its stations `AL:k` as in
-/// the case), rest lengths taken from the geometry re-derived.
-pub fn with_iga(case: &Case, mesh: IgaMesh) -> Case {
-    let mut c = case.clone();
-    c.leaflet_model = LeafletModel::Iga(mesh);
-    for l in c.leaflets.iter_mut() {
-        l.nodes = crate::geometry::leaflet::stations_on_fit(&l.points_mm, l.links);
-    }
-    rederive_rest(&mut c);
-    c
-}
+pub use super::leaflets::iga::{IGA_ORDER, with_iga};
+pub use super::leaflets::link_chain::{LINK_ORDER, with_links};
 
 /// The case's own discretisation refined once: twice the links, or twice
 /// the elements at the same degree.
 pub fn refined(case: &Case) -> Case {
-    match case.leaflet_model {
-        LeafletModel::Links => with_links(case, 2),
-        LeafletModel::Iga(m) => {
-            with_iga(case, IgaMesh { degree: m.degree, elements: [2 * m.elements[0], 2 * m.elements[1]] })
-        }
-    }
-}
-
-fn remap_nodes(c: &mut Case, f: usize) {
-    for ch in c.chordae.iter_mut() {
-        for s in ch.segments.iter_mut() {
-            for p in [&mut s.from, &mut s.to] {
-                if let PointRef::Leaflet { node, .. } = p {
-                    *node *= f;
-                }
-            }
-        }
-    }
-    if let Some(plan) = c.plan.as_mut() {
-        for a in plan.attach.iter_mut() {
-            a.1 *= f;
-        }
-    }
-    for a in c.node_aliases.iter_mut() {
-        a.node *= f;
-    }
-    for t in c.motion.tracks.iter_mut() {
-        if let Some((side, k)) = crate::case::parse_leaflet_node(&t.point) {
-            t.point = format!("{}:{}", side.as_str(), k * f);
-        }
-    }
-}
-
-fn rederive_rest(c: &mut Case) {
-    for ci in 0..c.chordae.len() {
-        for si in 0..c.chordae[ci].segments.len() {
-            let s = &c.chordae[ci].segments[si];
-            if !s.rest_given {
-                let l = (c.point_pos(ci, s.to) - c.point_pos(ci, s.from)).norm();
-                c.chordae[ci].segments[si].rest_mm = l;
-            }
-        }
-    }
+    leaflets::refined(case)
 }
 
 /// The quantities compared between two discretisations.
@@ -140,12 +63,7 @@ pub fn answer(case: &Case) -> Result<Answer, String> {
         return Err(format!("{} ({})", rep.status.as_str(), rep.status.detail()));
     }
     let forces = results::static_forces(&net, &x);
-    let chorda_forces = net
-        .chordae
-        .iter()
-        .take(case.chordae.len())
-        .map(|c| c.segments.clone().map(|k| forces[k]).fold(0.0, Real::max))
-        .collect();
+    let chorda_forces = net.chordae.iter().take(case.chordae.len()).map(|c| c.force(&forces)).collect();
     let (coaptation_mm, prolapse_mm) = results::closure(&net, &x);
     Ok(Answer { chorda_forces, coaptation_mm, prolapse_mm })
 }
@@ -176,19 +94,12 @@ pub struct Estimate {
 
 /// The label of a case's discretisation.
 pub fn label(case: &Case) -> String {
-    let (a, p) = (case.leaflet(Side::AL).links, case.leaflet(Side::PL).links);
-    match case.leaflet_model {
-        LeafletModel::Links => format!("links {a}/{p}"),
-        LeafletModel::Iga(m) => format!("iga p={}, {}/{} elements", m.degree, m.elements[0], m.elements[1]),
-    }
+    leaflets::discretisation(case).label
 }
 
 /// The convergence order r assumed for `case`'s model.
 pub fn order(case: &Case) -> Real {
-    match case.leaflet_model {
-        LeafletModel::Links => LINK_ORDER,
-        LeafletModel::Iga(_) => IGA_ORDER,
-    }
+    leaflets::discretisation(case).order
 }
 
 /// The discretisation error estimate of `case` from two solves (module
@@ -196,9 +107,7 @@ pub fn order(case: &Case) -> Real {
 pub fn estimate(case: &Case) -> Result<Estimate, String> {
     // The refined solve must stay within what a case may ask for, so that
     // `check` stays bounded (docs/limits.md): a 400-element rod is not.
-    if let LeafletModel::Iga(m) = case.leaflet_model
-        && 2 * m.elements[0].max(m.elements[1]) > crate::case::IGA_MAX_ELEMENTS
-    {
+    if !leaflets::discretisation(case).refinable {
         return Err(format!(
             "the refined mesh ({}) would be over the {}-element limit of a leaflet: the estimate needs at most {} elements",
             label(&refined(case)),

@@ -502,14 +502,7 @@ pub fn discretisation_text(
 ) -> String {
     use crate::mechanics::discretisation as d;
     let mut s = String::new();
-    let _ = match case.leaflet_model {
-        crate::case::LeafletModel::Links => writeln!(s, "  leaflet model: links (the paper's chain of links)"),
-        crate::case::LeafletModel::Iga(m) => writeln!(
-            s,
-            "  leaflet model: iga (Kirchhoff rods), degree {}, {} elements on AL and {} on PL",
-            m.degree, m.elements[0], m.elements[1]
-        ),
-    };
+    let _ = writeln!(s, "  leaflet model: {}", crate::mechanics::leaflets::discretisation(case).description);
     match est {
         Err(why) => {
             let _ = writeln!(

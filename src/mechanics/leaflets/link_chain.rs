@@ -6,9 +6,10 @@
 //! closure measures and pressure work.
 
 use super::model::{
-    AxialMember, COAPTATION_FACTOR, LeafletScratch, Leaflets, SolveHints, atrial_normal_sign, follower_force,
+    AxialMember, COAPTATION_FACTOR, Discretisation, LeafletScratch, Leaflets, SolveHints, atrial_normal_sign,
+    follower_force, rederive_rest, remap_nodes,
 };
-use crate::case::{Case, Side};
+use crate::case::{Case, LeafletModel, Side};
 use crate::mechanics::assembly::{Asm, DerivedNodes, axial};
 use crate::mechanics::{coaptation, crossing, kernels};
 use crate::{Real, Vec2};
@@ -114,6 +115,44 @@ fn scratch(s: &dyn LeafletScratch) -> &LinkScratch {
 
 fn scratch_mut(s: &mut dyn LeafletScratch) -> &mut LinkScratch {
     s.as_any_mut().downcast_mut().expect("a link chain's scratch")
+}
+
+/// Convergence order of the link chain's chordal forces in the link
+/// length (measured, docs/iga.md).
+pub const LINK_ORDER: Real = 2.0;
+
+/// `case` with `factor` times as many links per leaflet, on the fitted
+/// leaflet, every leaflet point `AL:k` renamed `AL:(factor k)`, rest lengths
+/// taken from the geometry re-derived. The leaflet model becomes the link
+/// chain. `factor` 1 keeps the link chain of the case as it is.
+pub fn with_links(case: &Case, factor: usize) -> Case {
+    let mut c = case.clone();
+    let f = factor.max(1);
+    if f == 1 && case.leaflet_model == LeafletModel::Links {
+        return c;
+    }
+    c.leaflet_model = LeafletModel::Links;
+    for l in c.leaflets.iter_mut() {
+        l.links *= f;
+        l.nodes = crate::geometry::leaflet::stations_on_fit(&l.points_mm, l.links);
+    }
+    remap_nodes(&mut c, f);
+    rederive_rest(&mut c);
+    c
+}
+
+/// The link chain's discretisation of `case`.
+pub(super) fn discretisation(case: &Case) -> Discretisation {
+    let (a, p) = (case.leaflet(Side::AL).links, case.leaflet(Side::PL).links);
+    Discretisation {
+        model: "links",
+        degree: None,
+        elements: None,
+        label: format!("links {a}/{p}"),
+        description: "links (the paper's chain of links)".to_string(),
+        order: LINK_ORDER,
+        refinable: true,
+    }
 }
 
 impl LinkChain {

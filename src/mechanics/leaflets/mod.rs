@@ -12,7 +12,8 @@
 //!   build, `assemble.rs` its share of the assembly and the clearance,
 //!   `closure.rs` coaptation, prolapse and the folded-station test.
 //!
-//! [`build`] is the one place that chooses a model.
+//! [`build`], [`discretisation`] and [`refined`] are the one place that
+//! reads which model a case asks for.
 
 pub mod iga;
 pub mod link_chain;
@@ -21,12 +22,12 @@ pub mod model;
 pub use iga::{IgaLeaflets, IgaScratch};
 pub use link_chain::LinkChain;
 pub use model::{
-    AxialMember, COAPTATION_FACTOR, LeafletScratch, Leaflets, Scaffold, SolveHints, atrial_normal_sign, directional,
-    follower_force,
+    AxialMember, COAPTATION_FACTOR, Discretisation, LeafletScratch, Leaflets, Scaffold, SolveHints, atrial_normal_sign,
+    directional, follower_force,
 };
 
 use super::mode::Mode;
-use crate::case::LeafletModel;
+use crate::case::{Case, IgaMesh, LeafletModel};
 
 /// The leaflets of `s.case` for `mode`: the case's model in the mechanical
 /// mode, the prescribed link chain in the kinematic mode.
@@ -35,5 +36,25 @@ pub fn build(mode: Mode, s: Scaffold) -> Box<dyn Leaflets> {
         (Mode::Kinematic, _) => Box::new(LinkChain::prescribed(s.case, s.leaflet_nodes)),
         (Mode::Mechanical, LeafletModel::Links) => Box::new(LinkChain::mechanical(s.case, s.leaflet_nodes, s.free)),
         (Mode::Mechanical, LeafletModel::Iga(mesh)) => Box::new(IgaLeaflets::on_network(s, mesh)),
+    }
+}
+
+/// What the leaflet model of `case` says of its discretisation: its name,
+/// mesh, label, convergence order.
+pub fn discretisation(case: &Case) -> Discretisation {
+    match case.leaflet_model {
+        LeafletModel::Links => link_chain::discretisation(case),
+        LeafletModel::Iga(mesh) => iga::discretisation(mesh),
+    }
+}
+
+/// `case`'s own discretisation refined once: twice the links, or twice the
+/// elements at the same degree, every leaflet point keeping its meaning.
+pub fn refined(case: &Case) -> Case {
+    match case.leaflet_model {
+        LeafletModel::Links => link_chain::with_links(case, 2),
+        LeafletModel::Iga(m) => {
+            iga::with_iga(case, IgaMesh { degree: m.degree, elements: [2 * m.elements[0], 2 * m.elements[1]] })
+        }
     }
 }

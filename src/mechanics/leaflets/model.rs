@@ -11,7 +11,7 @@
 //! measures (coaptation, prolapse). A new model is one new file with one
 //! `impl Leaflets`, and one arm in [`super::build`].
 
-use crate::case::Case;
+use crate::case::{Case, PointRef};
 use crate::mechanics::assembly::{Asm, DerivedNodes};
 use crate::mechanics::chorda::ChordSeg;
 use crate::{Real, Vec2};
@@ -249,4 +249,67 @@ pub struct Scaffold<'a> {
     /// The chorda segments (a model that moves the stations re-derives the
     /// rest lengths taken from the geometry).
     pub segments: &'a mut [ChordSeg],
+}
+
+/// What a case's leaflet model says of its own discretisation
+/// ([`super::discretisation`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Discretisation {
+    /// The model's name in the case file and the JSON: `links` or `iga`.
+    pub model: &'static str,
+    /// The rods' degree (isogeometric leaflets only).
+    pub degree: Option<usize>,
+    /// Elements of each leaflet, AL then PL (isogeometric leaflets only).
+    pub elements: Option<[usize; 2]>,
+    /// The label, e.g. `links 10/8` or `iga p=3, 10/8 elements`.
+    pub label: String,
+    /// The model described for the terminal, e.g. `links (the paper's
+    /// chain of links)`.
+    pub description: String,
+    /// The convergence order r of the chordal forces in the mesh size
+    /// (measured, docs/iga.md).
+    pub order: Real,
+    /// Whether the refined discretisation ([`super::refined`]) stays within
+    /// what a case may ask for.
+    pub refinable: bool,
+}
+
+/// Renames every reference to a leaflet point `AL:k` to `AL:(f k)` in `c`:
+/// its chordae, plan attachments, node aliases and motion tracks.
+pub(super) fn remap_nodes(c: &mut Case, f: usize) {
+    for ch in c.chordae.iter_mut() {
+        for s in ch.segments.iter_mut() {
+            for p in [&mut s.from, &mut s.to] {
+                if let PointRef::Leaflet { node, .. } = p {
+                    *node *= f;
+                }
+            }
+        }
+    }
+    if let Some(plan) = c.plan.as_mut() {
+        for a in plan.attach.iter_mut() {
+            a.1 *= f;
+        }
+    }
+    for a in c.node_aliases.iter_mut() {
+        a.node *= f;
+    }
+    for t in c.motion.tracks.iter_mut() {
+        if let Some((side, k)) = crate::case::parse_leaflet_node(&t.point) {
+            t.point = format!("{}:{}", side.as_str(), k * f);
+        }
+    }
+}
+
+/// Re-derives in `c` every rest length taken from the geometry.
+pub(super) fn rederive_rest(c: &mut Case) {
+    for ci in 0..c.chordae.len() {
+        for si in 0..c.chordae[ci].segments.len() {
+            let s = &c.chordae[ci].segments[si];
+            if !s.rest_given {
+                let l = (c.point_pos(ci, s.to) - c.point_pos(ci, s.from)).norm();
+                c.chordae[ci].segments[si].rest_mm = l;
+            }
+        }
+    }
 }

@@ -161,15 +161,11 @@ pub struct CheckChordaError {
 
 /// The `leaflet_model` entry of the `check` document.
 pub fn leaflet_model_json(case: &Case) -> CheckLeafletModel {
-    match case.leaflet_model {
-        crate::case::LeafletModel::Links => CheckLeafletModel { model: "links".into(), degree: None, elements: None },
-        crate::case::LeafletModel::Iga(m) => CheckLeafletModel {
-            model: "iga".into(),
-            degree: Some(m.degree),
-            elements: Some(
-                [("AL".to_string(), m.elements[0]), ("PL".to_string(), m.elements[1])].into_iter().collect(),
-            ),
-        },
+    let d = crate::mechanics::leaflets::discretisation(case);
+    CheckLeafletModel {
+        model: d.model.into(),
+        degree: d.degree,
+        elements: d.elements.map(|[a, p]| [("AL".to_string(), a), ("PL".to_string(), p)].into_iter().collect()),
     }
 }
 

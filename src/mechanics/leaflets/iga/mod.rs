@@ -33,9 +33,10 @@
 //! independent of the mesh so that refinement converges to one problem.
 
 use super::model::{
-    AxialMember, COAPTATION_FACTOR, LeafletScratch, Leaflets, Scaffold, SolveHints, atrial_normal_sign, directional,
+    AxialMember, COAPTATION_FACTOR, Discretisation, LeafletScratch, Leaflets, Scaffold, SolveHints, atrial_normal_sign,
+    directional, rederive_rest,
 };
-use crate::case::{Case, IgaMesh, Side};
+use crate::case::{Case, IgaMesh, LeafletModel, Side};
 use crate::iga::rod::{Rod, RodOptions, RodSection};
 use crate::mechanics::assembly::{Asm, Derived, DerivedNodes};
 use crate::mechanics::crossing::{self, CrossScratch};
@@ -46,6 +47,40 @@ use std::sync::Arc;
 
 mod assemble;
 mod closure;
+
+/// Convergence order of the isogeometric leaflets' chordal forces in the
+/// element size at the default degree (measured, docs/iga.md).
+pub const IGA_ORDER: Real = 2.0;
+
+/// `case` with isogeometric leaflets of `mesh` (its stations `AL:k` as in
+/// the case), rest lengths taken from the geometry re-derived.
+pub fn with_iga(case: &Case, mesh: IgaMesh) -> Case {
+    let mut c = case.clone();
+    c.leaflet_model = LeafletModel::Iga(mesh);
+    for l in c.leaflets.iter_mut() {
+        l.nodes = crate::geometry::leaflet::stations_on_fit(&l.points_mm, l.links);
+    }
+    rederive_rest(&mut c);
+    c
+}
+
+/// The isogeometric discretisation `mesh` of `case`.
+pub(super) fn discretisation(mesh: IgaMesh) -> Discretisation {
+    Discretisation {
+        model: "iga",
+        degree: Some(mesh.degree),
+        elements: Some(mesh.elements),
+        label: format!("iga p={}, {}/{} elements", mesh.degree, mesh.elements[0], mesh.elements[1]),
+        description: format!(
+            "iga (Kirchhoff rods), degree {}, {} elements on AL and {} on PL",
+            mesh.degree, mesh.elements[0], mesh.elements[1]
+        ),
+        order: IGA_ORDER,
+        // The refined solve must stay within what a case may ask for, so
+        // that `check` stays bounded (docs/limits.md).
+        refinable: 2 * mesh.elements[0].max(mesh.elements[1]) <= crate::case::IGA_MAX_ELEMENTS,
+    }
+}
 
 /// Basis values of one leaflet at a fixed list of parameters.
 #[derive(Clone, Debug, Default)]
