@@ -51,13 +51,71 @@ impl CaseError {
     }
 }
 
+/// Why an input file could not be read (not its content: see
+/// [`CaseError`]).
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// The operating system refused (missing, no permission, …).
+    #[error("{}: cannot read the {what}: {error}", .path.display())]
+    Io {
+        /// The file as named.
+        path: std::path::PathBuf,
+        /// What the file is (case file, layouts file, frames file).
+        what: &'static str,
+        /// The error.
+        error: std::io::Error,
+    },
+    /// A folder, a device or a socket where a file was expected.
+    #[error("{}: cannot read the {what}: {kind}, not a file", .path.display())]
+    NotAFile {
+        /// The file as named.
+        path: std::path::PathBuf,
+        /// What the file is.
+        what: &'static str,
+        /// What it is instead.
+        kind: &'static str,
+    },
+    /// Larger than the limit (a content problem: reported as invalid input).
+    #[error("{}: the {what} is larger than the limit of {limit} bytes ({})", .path.display(), human_bytes(*.limit))]
+    TooLarge {
+        /// The file as named.
+        path: std::path::PathBuf,
+        /// What the file is.
+        what: &'static str,
+        /// The limit, bytes.
+        limit: u64,
+    },
+    /// Not UTF-8 text.
+    #[error("{}: the {what} is not UTF-8 text (byte {at})", .path.display())]
+    NotText {
+        /// The file as named.
+        path: std::path::PathBuf,
+        /// What the file is.
+        what: &'static str,
+        /// Offset of the first invalid byte.
+        at: usize,
+    },
+}
+
+impl ReadError {
+    /// Whether the file could not be read at all (exit 3), as opposed to a
+    /// file that was read and is not acceptable (too large, not text: exit 2).
+    pub fn is_io(&self) -> bool {
+        matches!(self, ReadError::Io { .. } | ReadError::NotAFile { .. })
+    }
+}
+
+fn human_bytes(b: u64) -> String {
+    if b >= 1 << 20 { format!("{} MiB", b >> 20) } else { format!("{} KiB", b >> 10) }
+}
+
 /// Why a case could not be loaded: a file that cannot be read (exit 3 in
 /// the CLI) is kept apart from one that is invalid (exit 2).
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
     /// The file could not be read (missing, no permission, a folder, …).
     #[error(transparent)]
-    Unreadable(#[from] super::limits::ReadError),
+    Unreadable(#[from] ReadError),
     /// The file was read and is invalid.
     #[error(transparent)]
     Invalid(#[from] CaseError),

@@ -15,6 +15,7 @@
 //! file ([`read_input`]).
 
 use super::error::Issue;
+pub use super::error::ReadError;
 use super::spans::{FieldPath, SpanIndex};
 use crate::Real;
 use std::io::Read;
@@ -95,64 +96,6 @@ pub const MAX_DEPTH: usize = 16;
 /// sine) pass: each field then has its own range, and every field that is
 /// divided by has a positive minimum.
 pub const ABSURD: (Real, Real) = (Real::MIN_POSITIVE, 1e12);
-
-/// Why an input file could not be read (not its content: see
-/// [`super::CaseError`]).
-#[derive(Debug, thiserror::Error)]
-pub enum ReadError {
-    /// The operating system refused (missing, no permission, …).
-    #[error("{}: cannot read the {what}: {error}", .path.display())]
-    Io {
-        /// The file as named.
-        path: std::path::PathBuf,
-        /// What the file is (case file, layouts file, frames file).
-        what: &'static str,
-        /// The error.
-        error: std::io::Error,
-    },
-    /// A folder, a device or a socket where a file was expected.
-    #[error("{}: cannot read the {what}: {kind}, not a file", .path.display())]
-    NotAFile {
-        /// The file as named.
-        path: std::path::PathBuf,
-        /// What the file is.
-        what: &'static str,
-        /// What it is instead.
-        kind: &'static str,
-    },
-    /// Larger than the limit (a content problem: reported as invalid input).
-    #[error("{}: the {what} is larger than the limit of {limit} bytes ({})", .path.display(), human_bytes(*.limit))]
-    TooLarge {
-        /// The file as named.
-        path: std::path::PathBuf,
-        /// What the file is.
-        what: &'static str,
-        /// The limit, bytes.
-        limit: u64,
-    },
-    /// Not UTF-8 text.
-    #[error("{}: the {what} is not UTF-8 text (byte {at})", .path.display())]
-    NotText {
-        /// The file as named.
-        path: std::path::PathBuf,
-        /// What the file is.
-        what: &'static str,
-        /// Offset of the first invalid byte.
-        at: usize,
-    },
-}
-
-impl ReadError {
-    /// Whether the file could not be read at all (exit 3), as opposed to a
-    /// file that was read and is not acceptable (too large, not text: exit 2).
-    pub fn is_io(&self) -> bool {
-        matches!(self, ReadError::Io { .. } | ReadError::NotAFile { .. })
-    }
-}
-
-fn human_bytes(b: u64) -> String {
-    if b >= 1 << 20 { format!("{} MiB", b >> 20) } else { format!("{} KiB", b >> 10) }
-}
 
 /// Reads a text input file of at most `limit` bytes. A FIFO or `/dev/stdin`
 /// is read up to the limit (so `/dev/zero` is refused, not read forever);
