@@ -7,13 +7,12 @@ pub mod frames;
 pub mod limits;
 pub mod model;
 pub mod node_name;
-mod plausible;
 pub mod schema;
 pub mod spans;
 pub mod validate;
 
 pub use error::{CaseError, Issue, LoadError, warning_lines};
 pub use model::*;
-pub use node_name::{NodeAlias, NodeName};
+pub use node_name::NodeName;
 pub use schema::{ChordaKind, ChordaState, LeafletModelName, Objective, TissueLimits};
 pub use validate::{load, load_with_warnings, parse, parse_with_warnings, scan_toml};

@@ -360,6 +360,28 @@ pub struct Expected {
     pub rel_tol: Real,
 }
 
+/// How a distance-from-edge name was mapped to a node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeAlias {
+    /// The name as written (`PL:edge-4mm`).
+    pub name: String,
+    /// The node it names.
+    pub side: Side,
+    /// Its index.
+    pub node: usize,
+    /// The distance asked for, mm.
+    pub requested_mm: Real,
+    /// The node's own distance from the free edge, mm.
+    pub actual_mm: Real,
+}
+
+impl NodeAlias {
+    /// `PL:edge-4mm -> PL:6 (3.90 mm from the free edge)`.
+    pub fn describe(&self) -> String {
+        format!("{} -> {}:{} ({:.2} mm from the free edge)", self.name, self.side.as_str(), self.node, self.actual_mm)
+    }
+}
+
 /// A validated case.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Case {
@@ -396,7 +418,7 @@ pub struct Case {
     pub load_cases: Vec<LoadCase>,
     /// Distance-from-edge node names used in the file (`PL:edge-4mm`) and
     /// the nodes they map to ([`super::node_name`]).
-    pub node_aliases: Vec<super::node_name::NodeAlias>,
+    pub node_aliases: Vec<NodeAlias>,
 }
 
 impl Case {

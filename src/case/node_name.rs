@@ -7,7 +7,8 @@
 //! edge node, link by link; a tie goes to the node nearer the edge). The
 //! mapping is kept ([`NodeAlias`]) so that `check` can report it.
 
-use super::model::{Case, Leaflet, Side};
+pub use super::model::NodeAlias;
+use super::model::{Case, Leaflet, PointRef, Side};
 use super::schema::RawCase;
 use crate::Real;
 
@@ -84,28 +85,6 @@ impl Leaflet {
     }
 }
 
-/// How a distance-from-edge name was mapped to a node.
-#[derive(Clone, Debug, PartialEq)]
-pub struct NodeAlias {
-    /// The name as written (`PL:edge-4mm`).
-    pub name: String,
-    /// The node it names.
-    pub side: Side,
-    /// Its index.
-    pub node: usize,
-    /// The distance asked for, mm.
-    pub requested_mm: Real,
-    /// The node's own distance from the free edge, mm.
-    pub actual_mm: Real,
-}
-
-impl NodeAlias {
-    /// `PL:edge-4mm -> PL:6 (3.90 mm from the free edge)`.
-    pub fn describe(&self) -> String {
-        format!("{} -> {}:{} ({:.2} mm from the free edge)", self.name, self.side.as_str(), self.node, self.actual_mm)
-    }
-}
-
 impl Case {
     /// Resolves a leaflet node name: `AL:k` to (AL, k) without a range
     /// check (callers say which range they accept), `AL:edge` and
@@ -127,6 +106,14 @@ pub(crate) fn resolve(leaflets: &[Leaflet; 2], s: &str) -> Option<(Side, usize, 
             Some((side, node, Some(NodeAlias { name: s.to_string(), side, node, requested_mm: mm, actual_mm })))
         }
     }
+}
+
+/// Resolves a global point name: `AL:k`, `PL:k` or a papillary tip.
+pub(crate) fn resolve_global_point(case: &Case, name: &str) -> Option<PointRef> {
+    if let Some((side, node)) = case.leaflet_node(name) {
+        return (node <= case.leaflet(side).links).then_some(PointRef::Leaflet { side, node });
+    }
+    case.papillary_index(name).map(PointRef::Papillary)
 }
 
 /// Why `s` names no leaflet node of `case`, when it looks like one

@@ -9,12 +9,12 @@
 //! posterior 10-16 mm, papillary tips 26-27 mm below the annulus, peak
 //! transmitral pressure 95-120 mmHg, neochordae sewn at 15-30 mm.
 
-use super::model::{Case, Side};
-use super::schema::ChordaKind;
-use super::schema::RawCase;
-use super::spans::FieldPath;
-use super::validate::Ctx;
+use super::ctx::Ctx;
 use crate::Real;
+use crate::case::model::{Case, Side};
+use crate::case::schema::ChordaKind;
+use crate::case::schema::RawCase;
+use crate::case::spans::FieldPath;
 
 /// An error range and a warning range of one quantity, in its unit.
 #[derive(Clone, Copy, Debug)]
@@ -84,7 +84,7 @@ fn check_one(ctx: &mut Ctx, path: &FieldPath, what: &str, v: Real, p: &Plausible
 }
 
 /// The plausibility checks of a case that passed every range check.
-pub(crate) fn check(case: &Case, raw: &RawCase, ctx: &mut Ctx) {
+pub(super) fn check(case: &Case, raw: &RawCase, ctx: &mut Ctx) {
     let root = FieldPath::root();
     for side in Side::BOTH {
         let l = case.leaflet(side);
