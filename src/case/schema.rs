@@ -2,6 +2,9 @@
 //! `docs/case-format.md` one to one. Defaults and ranges are applied
 //! by [`super::validate`], so that every error can name its field.
 
+/// Which Table 2 row bounds the native chordae in a plan (defined with
+/// Table 2, [`crate::tissue::table2`]).
+pub use crate::tissue::TissueLimits;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -254,19 +257,6 @@ pub(crate) struct RawMotion {
 pub(crate) struct RawTrack {
     pub(crate) t_s: Vec<f64>,
     pub(crate) xy_mm: Vec<RawPoint>,
-}
-
-/// Which Table 2 row bounds the native chordae in a plan.
-#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum TissueLimits {
-    /// Each chorda's own `tissue`.
-    #[default]
-    AsCase,
-    /// The healthy row for every native chorda.
-    Healthy,
-    /// The disease row for every native chorda.
-    Disease,
 }
 
 /// Planner objective.

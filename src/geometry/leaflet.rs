@@ -23,6 +23,15 @@ pub fn resample_leaflet(points: &[Vec2], links: usize) -> Vec<Vec2> {
     stations_on_fit(points, links)
 }
 
+/// The nodes of a leaflet of `links` links from its digitised `points`
+/// (hinge first), as the leaflet model places them: with `on_fit` (the
+/// isogeometric leaflet) the stations on the fitted curve
+/// ([`stations_on_fit`]), also when the points are exactly the link
+/// chain's nodes; otherwise the link chain of [`resample_leaflet`].
+pub fn leaflet_nodes(points: &[Vec2], links: usize, on_fit: bool) -> Vec<Vec2> {
+    if on_fit { stations_on_fit(points, links) } else { resample_leaflet(points, links) }
+}
+
 /// The smooth leaflet through digitised `points` (hinge first): the clamped
 /// cubic B-spline on chord-length parameters with up to
 /// [`MAX_FIT_CONTROL_POINTS`] control points (it interpolates up to that

@@ -6,4 +6,4 @@ pub mod leaflet;
 pub mod track;
 
 pub use bspline::BSpline;
-pub use leaflet::resample_leaflet;
+pub use leaflet::{leaflet_nodes, resample_leaflet};

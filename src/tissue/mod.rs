@@ -4,7 +4,8 @@
 //! - [`table1`]: Table 1 of the paper (strain-dependent five-element
 //!   parameters, ovine chordae).
 //! - [`table2`]: Table 2 (critical tensile modulus and elongation, human
-//!   chordae) and the critical force F* = E* (dL*/100) S.
+//!   chordae), the critical force F* = E* (dL*/100) S, and which row's F*
+//!   applies under a plan's `tissue_limits`.
 //! - [`suture`]: the PTFE neochord (c = E S / l0).
 //! - [`law`]: the segment law as the solvers see it.
 
@@ -16,4 +17,4 @@ pub mod table2;
 
 pub use law::SegmentLaw;
 pub use suture::Suture;
-pub use table2::{CrossSectionClass, TissueState, critical_force};
+pub use table2::{CrossSectionClass, TissueLimits, TissueState, critical_force, critical_force_under, limit_state};

@@ -100,6 +100,37 @@ pub fn critical_force(s_mm2: Real, state: TissueState) -> Real {
     class.modulus_mpa(state) * class.elongation_pct() / 100.0 * s_mm2
 }
 
+/// Which Table 2 row bounds the native chordae in a plan (`plan.tissue_limits`).
+#[derive(Debug, serde::Deserialize, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TissueLimits {
+    /// Each chorda's own `tissue`.
+    #[default]
+    AsCase,
+    /// The healthy row for every native chorda.
+    Healthy,
+    /// The disease row for every native chorda.
+    Disease,
+}
+
+/// The Table 2 row a native chorda of tissue state `own` is bounded by
+/// under `limits`.
+pub fn limit_state(own: TissueState, limits: TissueLimits) -> TissueState {
+    match limits {
+        TissueLimits::AsCase => own,
+        TissueLimits::Healthy => TissueState::Healthy,
+        TissueLimits::Disease => TissueState::Disease,
+    }
+}
+
+/// The critical force F* in N that applies under `limits` to a native
+/// chorda of cross-section `s_mm2` and tissue state `own`: [`critical_force`]
+/// of the row [`limit_state`] picks (under [`TissueLimits::AsCase`], the
+/// chorda's own F*).
+pub fn critical_force_under(s_mm2: Real, own: TissueState, limits: TissueLimits) -> Real {
+    critical_force(s_mm2, limit_state(own, limits))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -9,7 +9,8 @@ use crate::case::limits;
 use crate::case::model::*;
 use crate::case::schema::*;
 use crate::case::spans::FieldPath;
-use crate::geometry::resample_leaflet;
+use crate::geometry::leaflet::{iga_reference, leaflet_nodes};
+use crate::iga::rod::Rod;
 
 /// `[leaflet.AL]` and `[leaflet.PL]`: unknown keys refused, both required;
 /// the leaflets that built, in side order.
@@ -95,14 +96,8 @@ pub(super) fn build_leaflet_model(
     // The rods must be buildable from the points (they are, for distinct
     // points; a failure here is reported rather than met in the solver).
     for (side, l) in Side::BOTH.iter().zip(leaflets) {
-        let built =
-            crate::geometry::leaflet::iga_reference(&l.points_mm, degree, elements[*side as usize]).and_then(|c| {
-                crate::iga::rod::Rod::new(
-                    c,
-                    crate::iga::rod::RodSection::leaflet(l.modulus_mpa, l.thickness_mm, 1.0),
-                    Default::default(),
-                )
-            });
+        let built = iga_reference(&l.points_mm, degree, elements[*side as usize])
+            .and_then(|c| Rod::leaflet(c, l.modulus_mpa, l.thickness_mm, 1.0));
         if let Err(e) = built {
             ctx.err(&lp.key(side.as_str()).key("points_mm"), format!("no isogeometric leaflet from these points: {e}"));
         }
@@ -148,8 +143,7 @@ pub(super) fn build_leaflet(side: Side, l: &RawLeaflet, iga: bool, p: &FieldPath
     let links = links as usize;
     // The isogeometric leaflet names its stations on the fitted curve,
     // also when the points are exactly the link chain's nodes.
-    let nodes =
-        if iga { crate::geometry::leaflet::stations_on_fit(&pts, links) } else { resample_leaflet(&pts, links) };
+    let nodes = leaflet_nodes(&pts, links, iga);
     if nodes.iter().any(|n| !n.x.is_finite() || !n.y.is_finite())
         || nodes.windows(2).any(|w| (w[1] - w[0]).norm() < 1e-6)
     {

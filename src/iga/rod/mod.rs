@@ -125,6 +125,21 @@ impl Default for RodOptions {
 }
 
 impl Rod {
+    /// The rod of an isogeometric leaflet whose stress-free shape is
+    /// `reference` (its reference curve,
+    /// `geometry::leaflet::iga_reference`): the leaflet's section
+    /// ([`RodSection::leaflet`]) and the default options. An error here
+    /// means the leaflet's points give no usable rod (validation reports
+    /// it as an input error).
+    pub fn leaflet(
+        reference: Curve<2>,
+        modulus_mpa: Real,
+        thickness_mm: Real,
+        width_mm: Real,
+    ) -> Result<Self, IgaError> {
+        Self::new(reference, RodSection::leaflet(modulus_mpa, thickness_mm, width_mm), RodOptions::default())
+    }
+
     /// A rod whose stress-free shape is `curve`.
     pub fn new(curve: Curve<2>, section: RodSection, options: RodOptions) -> Result<Self, IgaError> {
         let p = curve.knots()[0].degree();
