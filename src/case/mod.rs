@@ -4,6 +4,7 @@
 
 pub mod error;
 pub mod frames;
+mod inputs;
 pub mod limits;
 pub mod model;
 pub mod node_name;

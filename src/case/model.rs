@@ -2,6 +2,7 @@
 //! Plain data; the solvers build their networks from it.
 
 use super::schema::{ChordaKind, ChordaState, Objective, PressureModelName, TissueLimits};
+pub use crate::circulation::load_case::{LoadCase, LoadKind};
 use crate::tissue::{SegmentLaw, Suture, TissueState};
 use crate::{Real, Vec2};
 use std::path::PathBuf;
@@ -187,36 +188,6 @@ pub struct Pressure {
     /// Whether `peak_mmhg` was given in the file (with a model it defaults
     /// to the orbit's peak of dp).
     pub peak_given: bool,
-}
-
-/// `[[load_case]]`: a condition the repair must hold at besides rest.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LoadCase {
-    /// Unique name.
-    pub name: String,
-    /// What it changes.
-    pub kind: LoadKind,
-}
-
-/// How a load case sets its pressure.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum LoadKind {
-    /// A peak transmitral pressure, mmHg.
-    Peak {
-        /// mmHg.
-        peak_mmhg: Real,
-    },
-    /// The case's circulation (`[circulation]`, at the slice's period)
-    /// scaled; its orbit's peak dp is the load.
-    Scaled {
-        /// Heart rate, beats per minute (default: the slice's, 60 / period).
-        heart_rate_bpm: Option<Real>,
-        /// Factor on the LV end-systolic elastance E_max (contractility).
-        /// Default 1.
-        e_max_scale: Real,
-        /// Factor on the systemic artery resistance. Default 1.
-        systemic_r_scale: Real,
-    },
 }
 
 /// A prescribed track of one point.

@@ -3,6 +3,8 @@
 //!
 //! - [`waveform`]: dp(t) from the case's samples, the built-in pulse, or
 //!   the orbit of the circulation;
+//! - [`drive`]: dp(t) of the loop's orbit that drives the valve
+//!   (`pressure.model`), and the periods the model accepts;
 //! - [`elastance`]: time-varying elastance chambers;
 //! - [`korakianitis_shi`]: the closed loop (Korakianitis & Shi 2006);
 //! - [`integrator`]: TR-BDF2 (and RK4) with a fixed step;
@@ -12,6 +14,7 @@
 //!   81-point sweep;
 //! - [`load_case`]: the peak transmitral pressure of a `[[load_case]]`.
 
+pub mod drive;
 pub mod elastance;
 pub mod integrator;
 pub mod korakianitis_shi;
@@ -21,11 +24,12 @@ pub mod shooting;
 pub mod virag_lulic;
 pub mod waveform;
 
+pub use drive::{DRIVE_PERIOD_S, TransmitralDp, transmitral_dp};
 pub use korakianitis_shi::KsParams;
-pub use load_case::{LoadCasePeak, load_case_peak_mmhg, load_case_peaks};
+pub use load_case::{LoadCase, LoadCasePeak, LoadInputs, LoadKind, load_case_peak_mmhg, load_case_peaks};
 pub use orbit::{KsOrbit, OrbitSettings, periodic_orbit};
 pub use shooting::{OrbitReport, OrbitStatus};
-pub use waveform::{PULSE_END, PULSE_SHAPE, PULSE_START, Waveform, WaveformError};
+pub use waveform::{PULSE_END, PULSE_SHAPE, PULSE_START, PressureInputs, Waveform, WaveformError};
 
 /// Why a circulation cannot give its orbit.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

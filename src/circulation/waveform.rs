@@ -9,8 +9,6 @@
 //! peak is `pressure.peak_mmhg` when the file sets one.
 
 use crate::Real;
-use crate::case::Case;
-use crate::case::schema::PressureModelName;
 
 /// Start of the built-in systolic pulse, fraction of the period.
 pub const PULSE_START: Real = 0.04;
@@ -65,29 +63,48 @@ pub enum WaveformError {
     NoOrbit,
 }
 
+/// What a waveform is built from: the circulation's own inputs (a
+/// validated case converts into them, `From<&Case>` in `case/inputs.rs`).
+#[derive(Clone, Copy, Debug)]
+pub struct PressureInputs<'a> {
+    /// `Some` when the circulation model drives the valve
+    /// (`pressure.model = "korakianitis-shi"`): dp(t) of its orbit at
+    /// `n + 1` equally spaced times over the period, mmHg (empty when the
+    /// case carries no orbit).
+    pub orbit_dp: Option<&'a [Real]>,
+    /// Periodic samples (t_s, dp_mmHg) (`pressure.samples`).
+    pub samples: &'a [(Real, Real)],
+    /// Peak transmitral pressure, mmHg (`pressure.peak_mmhg`).
+    pub peak_mmhg: Real,
+    /// Whether the peak was given in the file (it then scales the orbit).
+    pub peak_given: bool,
+    /// Period, s (`slice.period_s`).
+    pub period_s: Real,
+}
+
 impl Waveform {
-    /// The waveform of a case.
-    pub fn of(case: &Case) -> Result<Self, WaveformError> {
-        if let Some(PressureModelName::KorakianitisShi) = case.pressure.model {
-            let dp = &case.pressure.circulation_dp;
+    /// The waveform of a case (or of any [`PressureInputs`]).
+    pub fn of<'a>(inputs: impl Into<PressureInputs<'a>>) -> Result<Self, WaveformError> {
+        let p = inputs.into();
+        if let Some(dp) = p.orbit_dp {
             if dp.len() < 2 {
                 return Err(WaveformError::NoOrbit);
             }
             // A peak given in the file scales the orbit's shape to it.
             let peak = dp.iter().cloned().fold(Real::NEG_INFINITY, Real::max);
-            let scale = if case.pressure.peak_given && peak > 0.0 { case.pressure.peak_mmhg / peak } else { 1.0 };
+            let scale = if p.peak_given && peak > 0.0 { p.peak_mmhg / peak } else { 1.0 };
             // Diastole: LV below LA by a few mmHg while the valve fills the
             // ventricle; the slice models closed leaflets, so, as the
             // built-in pulse does, a negative dp loads them with nothing.
             return Ok(Waveform::Circulation {
                 dp: dp.iter().map(|v| (v * scale).max(0.0)).collect(),
-                period_s: case.slice.period_s,
+                period_s: p.period_s,
             });
         }
-        if case.pressure.samples.len() >= 2 {
-            return Ok(Waveform::Samples { samples: case.pressure.samples.clone(), period_s: case.slice.period_s });
+        if p.samples.len() >= 2 {
+            return Ok(Waveform::Samples { samples: p.samples.to_vec(), period_s: p.period_s });
         }
-        Ok(Waveform::Builtin { peak_mmhg: case.pressure.peak_mmhg, period_s: case.slice.period_s })
+        Ok(Waveform::Builtin { peak_mmhg: p.peak_mmhg, period_s: p.period_s })
     }
 
     /// dp at time t (s), mmHg.

@@ -6,6 +6,7 @@ use super::ctx::Ctx;
 use crate::case::model::*;
 use crate::case::schema::*;
 use crate::case::spans::FieldPath;
+use crate::circulation::drive::{DRIVE_PERIOD_S, transmitral_dp};
 use std::collections::HashSet;
 
 /// `[circulation]`: overrides of the Korakianitis-Shi parameters, each
@@ -137,9 +138,12 @@ pub(super) fn build_load_cases(raw: &RawCase, case: &mut Case, ctx: &mut Ctx) {
 }
 
 /// `pressure.model = "korakianitis-shi"`: the orbit of the case's
-/// circulation at the slice's period gives dp(t), and `peak_mmhg` defaults
-/// to its peak. Only on an otherwise valid case (the orbit is computed
-/// here, once, so every command sees the same pressure).
+/// circulation at the slice's period gives dp(t)
+/// ([`crate::circulation::drive`]), and `peak_mmhg` defaults to its peak.
+/// Only on an otherwise valid case; an orbit that cannot drive the valve
+/// is an input error. The Case keeps dp(t) (the mechanics' cycle and the
+/// load cases read it), computed once so every command sees the same
+/// pressure.
 pub(super) fn resolve_pressure_model(raw: &RawCase, case: &mut Case, ctx: &mut Ctx) {
     case.pressure.peak_given = raw.pressure.as_ref().is_some_and(|p| p.peak_mmhg.is_some());
     if case.pressure.model != Some(PressureModelName::KorakianitisShi) || !ctx.issues.is_empty() {
@@ -147,26 +151,27 @@ pub(super) fn resolve_pressure_model(raw: &RawCase, case: &mut Case, ctx: &mut C
     }
     let mp = FieldPath::root().key("pressure").key("model");
     let period = case.slice.period_s;
-    if !(0.25..=2.0).contains(&period) {
+    let (lo, hi) = DRIVE_PERIOD_S;
+    if !(lo..=hi).contains(&period) {
         ctx.err(
             &FieldPath::root().key("slice").key("period_s"),
-            format!("{period} s is out of range for the circulation model: expected [0.25, 2] s (30-240 beats/min)"),
+            format!("{period} s is out of range for the circulation model: expected [{lo}, {hi}] s (30-240 beats/min)"),
         );
         return;
     }
-    match crate::circulation::periodic_orbit(&case.circulation, period, &Default::default()) {
-        Ok(o) if o.summary.dp_peak_mmhg.is_nan() || o.summary.dp_peak_mmhg > 400.0 => ctx.err(
+    match transmitral_dp(&case.circulation, period) {
+        Ok(d) if d.peak_mmhg.is_nan() || d.peak_mmhg > 400.0 => ctx.err(
             &mp,
             format!(
                 "the circulation of this case ([circulation]) peaks at a transmitral pressure of {:.0} mmHg, beyond the plausible 400 mmHg",
-                o.summary.dp_peak_mmhg
+                d.peak_mmhg
             ),
         ),
-        Ok(o) => {
+        Ok(d) => {
             if !case.pressure.peak_given {
-                case.pressure.peak_mmhg = o.summary.dp_peak_mmhg;
+                case.pressure.peak_mmhg = d.peak_mmhg;
             }
-            case.pressure.circulation_dp = o.series.dp;
+            case.pressure.circulation_dp = d.dp;
         }
         Err(e) => ctx.err(&mp, format!("the circulation of this case ([circulation]) cannot drive the valve: {e}")),
     }
