@@ -22,6 +22,9 @@ use std::io::Read;
 use std::path::Path;
 use toml::de::{DeTable, DeValue};
 
+/// Coordinates and lengths must lie within +/- this many mm.
+pub const COORD_LIMIT_MM: Real = 200.0;
+
 /// Largest case file, bytes (512 KiB; a real case is 2-10 kB, one with
 /// echo tracks of 1000 samples about 30 kB). A file of this size checks in
 /// about 0.4 s.

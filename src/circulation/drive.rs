@@ -2,7 +2,7 @@
 //! p_LV - p_LA over one period of the periodic orbit, and the periods at
 //! which the model drives a valve.
 
-use super::CirculationError;
+use super::error::CirculationError;
 use super::korakianitis_shi::KsParams;
 use super::orbit::{OrbitSettings, periodic_orbit};
 use crate::Real;

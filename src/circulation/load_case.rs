@@ -10,7 +10,7 @@
 //! Deterministic (fixed steps, fixed start): the same case and load case
 //! give the same number to the last bit, so callers may cache it by name.
 
-use super::CirculationError;
+use super::error::CirculationError;
 use super::korakianitis_shi::KsParams;
 use super::orbit::{OrbitSettings, Summary, periodic_orbit};
 use crate::Real;

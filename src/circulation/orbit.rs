@@ -3,7 +3,7 @@
 //! and the orbit's Wiggers series and summary (model.md "Circulation",
 //! case-format.md `chordplan circulation`).
 
-use super::CirculationError;
+use super::error::CirculationError;
 use super::integrator::{StepFailure, TrBdf2};
 use super::korakianitis_shi::{self as ks, Jacobian, KsParams, KsSystem, State};
 use super::shooting::{self, OrbitReport, OrbitStatus, PeriodMap, ShootingSettings};

@@ -16,5 +16,5 @@ pub mod table1;
 pub mod table2;
 
 pub use law::SegmentLaw;
-pub use suture::Suture;
+pub use suture::{Suture, SutureError};
 pub use table2::{CrossSectionClass, TissueLimits, TissueState, critical_force, critical_force_under, limit_state};

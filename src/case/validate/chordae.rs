@@ -2,9 +2,10 @@
 //! check, and each segment's law, rest length and cross-section; the suture
 //! of a neochord (and of a plan).
 
-use super::ctx::{COORD_LIMIT_MM, Ctx, valid_name};
+use super::ctx::{Ctx, valid_name};
 use super::hints::closest;
 use crate::case::limits;
+use crate::case::limits::COORD_LIMIT_MM;
 use crate::case::model::*;
 use crate::case::node_name::{self, resolve_global_point};
 use crate::case::schema::*;
@@ -214,7 +215,10 @@ pub(super) fn build_chorda(case: &Case, c: &RawChorda, p: &FieldPath, ctx: &mut 
         if nseg != 1 {
             ctx.err(&sp, format!("a neochord is one segment (anchor to leaflet node); got {nseg}"));
         }
-        let s = build_suture(c.suture.as_ref(), &p.key("suture"), ctx, true);
+        let s = build_suture(c.suture.as_ref());
+        if let Err(problems) = s.validate() {
+            ctx.suture(&p.key("suture"), &problems);
+        }
         let lp = p.key("length_mm");
         match c.length_mm {
             None => ctx.err(&lp, "a neochord needs its sewn length `length_mm`"),
@@ -354,22 +358,18 @@ fn pos_of(case: &Case, inner: &[(String, Vec2)], r: PointRef) -> Vec2 {
     }
 }
 
-pub(super) fn build_suture(s: Option<&RawSuture>, p: &FieldPath, ctx: &mut Ctx, allow_limit: bool) -> Suture {
+/// The suture as written (defaults where the file gives nothing); its
+/// ranges are [`Suture::validate`]'s.
+pub(super) fn build_suture(s: Option<&RawSuture>) -> Suture {
     let mut out = Suture::default();
     if let Some(s) = s {
         if let Some(d) = s.diameter_mm {
-            ctx.range(&p.key("diameter_mm"), d, 0.01, 5.0, false, "mm");
             out.diameter_mm = d;
         }
         if let Some(m) = s.modulus_mpa {
-            ctx.range(&p.key("modulus_mpa"), m, 0.1, 1e5, false, "MPa");
             out.modulus_mpa = m;
         }
         if let Some(l) = s.limit_n {
-            if !allow_limit {
-                ctx.err(&p.key("limit_n"), "`limit_n` does not apply here");
-            }
-            ctx.range(&p.key("limit_n"), l, 0.01, 1e4, false, "N");
             out.limit_n = l;
         }
     }

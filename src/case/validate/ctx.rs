@@ -3,13 +3,12 @@
 //! slice, a name without separators.
 
 use crate::case::error::Issue;
-use crate::case::limits;
+use crate::case::limits::{self, COORD_LIMIT_MM};
 use crate::case::schema::RawPoint;
+use crate::case::settings::SettingError;
 use crate::case::spans::{FieldPath, SpanIndex};
+use crate::tissue::SutureError;
 use crate::{Real, Vec2};
-
-/// Coordinates and lengths must lie within +/- this many mm.
-pub const COORD_LIMIT_MM: Real = 200.0;
 
 /// Sample and track times must increase by at least this, s: the splines
 /// through them divide by the spacing.
@@ -69,11 +68,53 @@ impl<'a> Ctx<'a> {
         true
     }
 
+    /// Reports the problems of a settings struct's `validate()` below
+    /// its section `base`, in the words of [`Self::range`].
+    pub(super) fn settings(&mut self, base: &FieldPath, problems: &[SettingError]) {
+        for e in problems {
+            match e {
+                SettingError::OutOfRange { field, value, lo, hi, unit } => {
+                    self.range(&below(base, field), *value, *lo, *hi, false, unit);
+                }
+                SettingError::LengthBounds { .. } => self.err(&base.key("length_mm"), e.to_string()),
+                SettingError::TooManyLayouts { .. } => self.err(base, e.to_string()),
+                SettingError::Suture(s) => self.suture(&base.key("suture"), std::slice::from_ref(s)),
+            }
+        }
+    }
+
+    /// Reports the problems of [`crate::tissue::Suture::validate`] below
+    /// the suture's table `base`.
+    pub(super) fn suture(&mut self, base: &FieldPath, problems: &[SutureError]) {
+        for e in problems {
+            self.range(&base.key(e.field), e.value, e.lo, e.hi, false, e.unit);
+        }
+    }
+
+    /// Runs `f` and moves the issues it reports to position `mark` (an
+    /// earlier length of `issues`), so that they keep the order of the
+    /// file format.
+    pub(super) fn report_at(&mut self, mark: usize, f: impl FnOnce(&mut Self)) {
+        let n = self.issues.len();
+        f(self);
+        let new: Vec<Issue> = self.issues.drain(n..).collect();
+        self.issues.splice(mark..mark, new);
+    }
+
     pub(super) fn point(&mut self, path: &FieldPath, p: &RawPoint) -> Option<Vec2> {
         let ok0 = self.range(&path.idx(0), p[0], -COORD_LIMIT_MM, COORD_LIMIT_MM, false, "mm");
         let ok1 = self.range(&path.idx(1), p[1], -COORD_LIMIT_MM, COORD_LIMIT_MM, false, "mm");
         (ok0 && ok1).then(|| Vec2::new(p[0], p[1]))
     }
+}
+
+/// The path of a dotted key below `base` (`weights.peak`; a number is an
+/// index: `length_mm.0`).
+pub(super) fn below(base: &FieldPath, dotted: &str) -> FieldPath {
+    dotted.split('.').fold(base.clone(), |p, k| match k.parse::<usize>() {
+        Ok(i) => p.idx(i),
+        Err(_) => p.key(k),
+    })
 }
 
 pub(super) fn valid_name(s: &str) -> bool {

@@ -31,7 +31,8 @@ mod plan;
 mod plausible;
 mod sections;
 
-pub use ctx::{COORD_LIMIT_MM, MIN_DT_S};
+pub use super::limits::COORD_LIMIT_MM;
+pub use ctx::MIN_DT_S;
 pub(crate) use hints::toml_error;
 
 use super::error::{CaseError, Issue, LoadError};

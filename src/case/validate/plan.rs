@@ -2,13 +2,14 @@
 //! `[uncertainty]` (the Monte Carlo of a valve).
 
 use super::chordae::build_suture;
-use super::ctx::{COORD_LIMIT_MM, Ctx};
+use super::ctx::Ctx;
 use super::hints::closest;
 use crate::Real;
 use crate::case::limits;
 use crate::case::model::*;
 use crate::case::node_name;
 use crate::case::schema::*;
+use crate::case::settings::SettingError;
 use crate::case::spans::FieldPath;
 
 pub(super) fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx) -> Option<Plan> {
@@ -73,15 +74,13 @@ pub(super) fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx
         }
     }
     if let Some([lo, hi]) = rp.length_mm {
-        let lp = p.key("length_mm");
-        let ok0 = ctx.range(&lp.idx(0), lo, 0.01, COORD_LIMIT_MM, false, "mm");
-        let ok1 = ctx.range(&lp.idx(1), hi, 0.01, COORD_LIMIT_MM, false, "mm");
-        if ok0 && ok1 && lo >= hi {
-            ctx.err(&lp, format!("[{lo}, {hi}]: the lower bound must be below the upper"));
-        }
         plan.length_mm = (lo, hi);
     }
-    plan.suture = build_suture(rp.suture.as_ref(), &p.key("suture"), ctx, true);
+    plan.suture = build_suture(rp.suture.as_ref());
+    // The settings' own problems (Plan::validate) are reported where the
+    // file format has them: the lengths and the suture before `may_cut`,
+    // the constraints and the size of the decision space before `top`.
+    let before_may_cut = ctx.issues.len();
     if let Some(mc) = &rp.may_cut
         && ctx.count(&p.key("may_cut"), "segments that may be cut", mc.len(), limits::MAX_MAY_CUT)
     {
@@ -115,51 +114,27 @@ pub(super) fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx
             }
         }
     }
+    let before_top = ctx.issues.len();
     if let Some(v) = rp.safety_factor {
-        ctx.range(&p.key("safety_factor"), v, 1.0, 100.0, false, "");
         plan.safety_factor = v;
     }
     if let Some(v) = rp.tissue_limits {
         plan.tissue_limits = v;
     }
     if let Some(v) = rp.coaptation_min_mm {
-        ctx.range(&p.key("coaptation_min_mm"), v, 0.0, 50.0, false, "mm");
         plan.coaptation_min_mm = v;
     }
     if let Some(v) = rp.prolapse_max_mm {
-        ctx.range(&p.key("prolapse_max_mm"), v, -50.0, 50.0, false, "mm");
         plan.prolapse_max_mm = v;
     }
     if let Some(v) = rp.length_tolerance_mm {
-        ctx.range(&p.key("length_tolerance_mm"), v, 0.0, 20.0, false, "mm");
         plan.length_tolerance_mm = v;
     }
     if let Some(v) = rp.objective {
         plan.objective = v;
     }
     if let Some(w) = &rp.weights {
-        let wp = p.key("weights");
-        let pw = w.peak.unwrap_or(1.0);
-        let uw = w.uniform.unwrap_or(0.5);
-        ctx.range(&wp.key("peak"), pw, 0.0, 1e6, false, "");
-        ctx.range(&wp.key("uniform"), uw, 0.0, 1e6, false, "");
-        plan.weights = (pw, uw);
-    }
-    // The size of the decision space, refused before any solve.
-    let pairs = plan.attach.len() * plan.anchor.len();
-    let n = limits::layout_count(pairs, plan.max_neochordae, plan.may_cut.len());
-    if n > limits::MAX_LAYOUTS {
-        ctx.err(
-            p,
-            format!(
-                "this plan enumerates {n} layouts ({} attach x {} anchor, up to {} neochordae, {} segments that may be cut): the limit is {} (docs/limits.md); narrow `attach`, `anchor` or `max_neochordae`",
-                plan.attach.len(),
-                plan.anchor.len(),
-                plan.max_neochordae,
-                plan.may_cut.len(),
-                limits::MAX_LAYOUTS
-            ),
-        );
+        plan.weights = (w.peak.unwrap_or(1.0), w.uniform.unwrap_or(0.5));
     }
     if let Some(t) = rp.top {
         if !(1..=10000).contains(&t) {
@@ -169,12 +144,24 @@ pub(super) fn build_plan(case: &Case, rp: &RawPlan, p: &FieldPath, ctx: &mut Ctx
         }
     }
     if let Some(v) = rp.min_success {
-        ctx.range(&p.key("min_success"), v, 0.0, 1.0, false, "");
         plan.min_success = v;
     }
     if let Some(v) = rp.tie_rel {
-        ctx.range(&p.key("tie_rel"), v, 0.0, 0.5, false, "");
         plan.tie_rel = v;
+    }
+    if let Err(problems) = plan.validate() {
+        // 0: before `may_cut`, 1: before `top`, 2: after it.
+        let group = |e: &SettingError| match e {
+            SettingError::OutOfRange { field, .. } if field.starts_with("length_mm") => 0,
+            SettingError::LengthBounds { .. } | SettingError::Suture(_) => 0,
+            SettingError::OutOfRange { field: "min_success" | "tie_rel", .. } => 2,
+            _ => 1,
+        };
+        // The latest position first, so that the earlier marks stay valid.
+        for (g, at) in [(2, ctx.issues.len()), (1, before_top), (0, before_may_cut)] {
+            let these: Vec<SettingError> = problems.iter().filter(|e| group(e) == g).cloned().collect();
+            ctx.report_at(at, |ctx| ctx.settings(p, &these));
+        }
     }
     Some(plan)
 }
@@ -205,18 +192,20 @@ pub(super) fn build_uncertainty(u: &RawUncertainty, p: &FieldPath, ctx: &mut Ctx
     if let Some(b) = u.table2 {
         out.table2 = b;
     }
-    let fields: [(&str, Option<f64>, Real, &str, &mut Real); 5] = [
-        ("linear_cv", u.linear_cv, 2.0, "", &mut out.linear_cv),
-        ("length_sd_mm", u.length_sd_mm, 5.0, "mm", &mut out.length_sd_mm),
-        ("papillary_sd_mm", u.papillary_sd_mm, 10.0, "mm", &mut out.papillary_sd_mm),
-        ("leaflet_cv", u.leaflet_cv, 2.0, "", &mut out.leaflet_cv),
-        ("pressure_cv", u.pressure_cv, 1.0, "", &mut out.pressure_cv),
+    let fields: [(Option<f64>, &mut Real); 5] = [
+        (u.linear_cv, &mut out.linear_cv),
+        (u.length_sd_mm, &mut out.length_sd_mm),
+        (u.papillary_sd_mm, &mut out.papillary_sd_mm),
+        (u.leaflet_cv, &mut out.leaflet_cv),
+        (u.pressure_cv, &mut out.pressure_cv),
     ];
-    for (name, v, hi, unit, slot) in fields {
+    for (v, slot) in fields {
         if let Some(v) = v {
-            ctx.range(&p.key(name), v, 0.0, hi, false, unit);
             *slot = v;
         }
+    }
+    if let Err(problems) = out.validate() {
+        ctx.settings(p, &problems);
     }
     out
 }
