@@ -2,6 +2,7 @@
 //! Plain data; the solvers build their networks from it.
 
 use super::schema::{ChordaKind, ChordaState, Objective, PressureModelName, TissueLimits};
+pub use crate::circulation::load_case::{LoadCase, LoadKind};
 use crate::tissue::{SegmentLaw, Suture, TissueState};
 use crate::{Real, Vec2};
 use std::path::PathBuf;
@@ -189,36 +190,6 @@ pub struct Pressure {
     pub peak_given: bool,
 }
 
-/// `[[load_case]]`: a condition the repair must hold at besides rest.
-#[derive(Clone, Debug, PartialEq)]
-pub struct LoadCase {
-    /// Unique name.
-    pub name: String,
-    /// What it changes.
-    pub kind: LoadKind,
-}
-
-/// How a load case sets its pressure.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum LoadKind {
-    /// A peak transmitral pressure, mmHg.
-    Peak {
-        /// mmHg.
-        peak_mmhg: Real,
-    },
-    /// The case's circulation (`[circulation]`, at the slice's period)
-    /// scaled; its orbit's peak dp is the load.
-    Scaled {
-        /// Heart rate, beats per minute (default: the slice's, 60 / period).
-        heart_rate_bpm: Option<Real>,
-        /// Factor on the LV end-systolic elastance E_max (contractility).
-        /// Default 1.
-        e_max_scale: Real,
-        /// Factor on the systemic artery resistance. Default 1.
-        systemic_r_scale: Real,
-    },
-}
-
 /// A prescribed track of one point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Track {
@@ -360,6 +331,28 @@ pub struct Expected {
     pub rel_tol: Real,
 }
 
+/// How a distance-from-edge name was mapped to a node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeAlias {
+    /// The name as written (`PL:edge-4mm`).
+    pub name: String,
+    /// The node it names.
+    pub side: Side,
+    /// Its index.
+    pub node: usize,
+    /// The distance asked for, mm.
+    pub requested_mm: Real,
+    /// The node's own distance from the free edge, mm.
+    pub actual_mm: Real,
+}
+
+impl NodeAlias {
+    /// `PL:edge-4mm -> PL:6 (3.90 mm from the free edge)`.
+    pub fn describe(&self) -> String {
+        format!("{} -> {}:{} ({:.2} mm from the free edge)", self.name, self.side.as_str(), self.node, self.actual_mm)
+    }
+}
+
 /// A validated case.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Case {
@@ -396,7 +389,7 @@ pub struct Case {
     pub load_cases: Vec<LoadCase>,
     /// Distance-from-edge node names used in the file (`PL:edge-4mm`) and
     /// the nodes they map to ([`super::node_name`]).
-    pub node_aliases: Vec<super::node_name::NodeAlias>,
+    pub node_aliases: Vec<NodeAlias>,
 }
 
 impl Case {
