@@ -70,14 +70,7 @@ pub struct Draws {
 /// drawn when asked).
 pub const CACHED_NEOCHORDAE: usize = 12;
 
-/// The Table 2 row a native chorda is bounded by under `limits`.
-pub fn limit_state(own: TissueState, limits: TissueLimits) -> TissueState {
-    match limits {
-        TissueLimits::AsCase => own,
-        TissueLimits::Healthy => TissueState::Healthy,
-        TissueLimits::Disease => TissueState::Disease,
-    }
-}
+pub use crate::tissue::limit_state;
 
 /// The sampled Table 1 tangent column of a chorda at standard-normal `z`:
 /// E_p + E_1 + E_2 of each row, each parameter at the quantile z of its
@@ -233,7 +226,7 @@ impl Keys {
 
 fn native_critical(case: &Case, c: &crate::case::Chorda, limits: TissueLimits) -> Real {
     let _ = case;
-    critical_force(c.cross_section_mm2, limit_state(c.tissue, limits))
+    crate::tissue::critical_force_under(c.cross_section_mm2, c.tissue, limits)
 }
 
 /// What sample `i` draws for the native valve of `case`.

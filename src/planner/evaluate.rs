@@ -4,11 +4,11 @@
 //! optimiser: [`Evaluator::eval`] maps lengths to [`Metrics`].
 
 use super::layout::{Layout, cut_name};
-use crate::case::{Case, ChordaKind, Objective, Plan, TissueLimits};
+use crate::case::{Case, ChordaKind, Objective, Plan};
 use crate::mechanics::network::{Mode, Network};
 use crate::mechanics::{Simulator, Status, mechanical, results};
 use crate::montecarlo::{self, Criteria, Draws, Nominal, Risk, Subject};
-use crate::tissue::{Suture, TissueState, critical_force};
+use crate::tissue::{Suture, critical_force_under};
 use crate::{MMHG_TO_N_PER_MM2, Real, Vec2};
 
 /// Numbers of one evaluated layout at given lengths.
@@ -268,11 +268,7 @@ impl Evaluator {
                 ch.critical_n
             } else {
                 let c = &case.chordae[i];
-                match plan.tissue_limits {
-                    TissueLimits::AsCase => c.critical_n,
-                    TissueLimits::Healthy => critical_force(c.cross_section_mm2, TissueState::Healthy),
-                    TissueLimits::Disease => critical_force(c.cross_section_mm2, TissueState::Disease),
-                }
+                critical_force_under(c.cross_section_mm2, c.tissue, plan.tissue_limits)
             };
             critical.push(f);
         }
