@@ -1,11 +1,42 @@
 //! chordplan: plans neochordae for mitral valve repair.
 //!
-//! The crate follows the data flow of the program: a case file ([`case`],
-//! or built from an echo report by [`echo`]) is
-//! parsed and validated, the leaflets are resampled ([`geometry`]), the
-//! chordae get their laws ([`tissue`]), the network is solved ([`mechanics`])
-//! and the results are reported ([`report`]). Units inside the code are
-//! millimetre, newton and second (stress in N/mm² = MPa, stiffness in N/mm).
+//! The modules follow the data flow of the program, each using only those
+//! above it (the command line, `src/cli/`, is the binary's and sits on
+//! top):
+//!
+//! ```text
+//! iga   tissue   circulation        leaves: no other chordplan module
+//! geometry                          the leaflet curves (iga)
+//! case                              the case file, validated
+//! echo   analysis                   a case from an echo report; echo frames
+//! mechanics                         the simulator (Simulator, Leaflets)
+//! montecarlo                        the risk over the inputs' scatter
+//! planner                           layouts, lengths, ranking
+//! report                            JSON, tables, text, SVG, VTK, HTML
+//! ```
+//!
+//! - [`iga`]: NURBS geometry, isogeometric analysis and the Kirchhoff rod
+//!   (no chordplan type below it).
+//! - [`circulation`]: the lumped-parameter circulation behind the
+//!   transmitral pressure dp(t) (its own input structs).
+//! - [`tissue`]: the laws of chordae and sutures, Tables 1 and 2, F*.
+//! - [`geometry`]: leaflet chains from digitised points (B-spline fit,
+//!   equal arc-length stations), echo-frame tracks.
+//! - [`case`]: the case file: schema, validation (errors naming the file,
+//!   the field and the line) and the validated case the solvers read.
+//! - [`echo`]: a case file written from the measurements of an echo report.
+//! - [`analysis`]: the echo-frame analysis of section 2 of the paper.
+//! - [`mechanics`]: the simulator behind one front door,
+//!   [`mechanics::Simulator`]: the network of chordae, the leaflet models
+//!   behind one seam ([`mechanics::leaflets::Leaflets`]: the link chain,
+//!   the isogeometric rods), Newton, the static solves and the cycle.
+//! - [`montecarlo`]: the valve's risk over the scatter of its inputs.
+//! - [`planner`]: layouts of neochordae, their lengths, robustness and
+//!   ranking.
+//! - [`report`]: JSON, tables, text, SVG, VTK and the HTML page.
+//!
+//! Units inside the code are millimetre, newton and second (stress in
+//! N/mm² = MPa, stiffness in N/mm).
 //!
 //! Equation numbers such as (4.6) refer to the seed paper, "A Mechanical Model
 //! of Heart Valves with Chordae for in Silico Real-Time Computations and

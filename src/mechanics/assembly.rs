@@ -151,8 +151,8 @@ impl<'a> Asm<'a> {
     }
 
     /// Adds the blocks of an element coupling the nodes `nodes` (none of
-    /// them derived): block (i, j) = `k(i, j)` = d(force on nodes[i]) /
-    /// d(x of nodes[j]). The same sums, in the same order, as
+    /// them derived): block (i, j) = `k(i, j)` = d(force on nodes\[i\]) /
+    /// d(x of nodes\[j\]). The same sums, in the same order, as
     /// adding each block by itself, with the dof lookups and the
     /// profile updated once per node instead of once per block.
     #[inline]

@@ -73,7 +73,7 @@ impl Simulator {
     }
 
     /// The valve with the repair that `repaired` (this valve's case with a
-    /// layout applied, [`crate::planner::layout::Layout::apply`]) describes
+    /// layout applied by the planner) describes
     /// beyond it: the segments it cuts stop carrying load, and the chordae
     /// it adds after this valve's (neochordae, papillary tip to leaflet
     /// node) join the network. The state, pressure and base path are kept

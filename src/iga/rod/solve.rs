@@ -1,6 +1,7 @@
 //! Boundary conditions by constraining control points, and a small Newton
-//! solver with load stepping for a rod on its own (a later phase moves the
-//! rod onto the valve's Newton; this one verifies it).
+//! solver with load stepping for a rod on its own: the verification of the
+//! rod against closed forms (the valve's leaflets are solved by the
+//! network's Newton, `mechanics::leaflets::iga`).
 //!
 //! Constraints act on control points: fixed (both coordinates), sliding
 //! along a direction (one free coordinate), or free. A hinged end fixes its

@@ -5,7 +5,7 @@
 //! - [`check`]: `check`'s summary of a valid case.
 //! - [`cycle`]: `simulate --cycle`'s summary of one cycle.
 //! - [`motion`]: `motion`'s per-node table and its two CSV tables.
-//! - [`bench`]: `bench`'s table of verdicts.
+//! - [`bench`](mod@bench): `bench`'s table of verdicts.
 //! - [`orbit`]: the circulation orbit's one-line summary (the Wiggers
 //!   diagram's caption).
 //! - [`number`]: one table cell's number, or `-` when undefined.

@@ -24,7 +24,7 @@
 //! **Loads.** Stretching and bending (EA = E t w, EI = E w t³/12, as the
 //! link chain), the follower pressure dp w per unit current length along
 //! the atrial normal (model.md's sign), chordae at the stations, and
-//! curve-to-curve penalty contact ([`super::curve_contact`]) at the rods'
+//! curve-to-curve penalty contact ([`crate::mechanics::curve_contact`]) at the rods'
 //! Gauss points: both leaflets' points against the other curve, as the
 //! link chain tests both leaflets' nodes against the other's links, with
 //! the gap g = (t_AL + t_PL)/2 and the penalty per unit length
