@@ -28,8 +28,8 @@ fn search(ev: &mut Evaluator, axes: &[Vec<f64>], tol: f64, evals: &mut usize) ->
         let l: Vec<f64> = idx.iter().enumerate().map(|(j, &i)| axes[j][i]).collect();
         let m = ev.eval_robust(&l, tol);
         *evals += 1;
-        if m.feasible && best.as_ref().is_none_or(|b| m.peak_force_n < b.0) {
-            best = Some((m.peak_force_n, l));
+        if m.feasible && best.as_ref().is_none_or(|b| m.summary.peak_force_n < b.0) {
+            best = Some((m.summary.peak_force_n, l));
         }
         let mut j = 0;
         loop {

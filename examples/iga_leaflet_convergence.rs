@@ -132,8 +132,8 @@ fn plans(name: &str) {
             "| {} | {} | {:.4} | {:.2} | {} | {} | {s:.1} | {rp} | {rc} |",
             label(pc),
             layout.describe(&c0),
-            b.metrics.peak_force_n,
-            b.metrics.coaptation_mm,
+            b.metrics.summary.peak_force_n,
+            b.metrics.summary.coaptation_mm,
             if b.qualifies { "yes" } else { "no" },
             res.solves,
         );

@@ -411,8 +411,8 @@ fn neochord_length_sweeps_stay_on_one_branch() {
     assert!(out.iter().all(|c| c.metrics.status.is_converged()));
     for sweep in out.chunks(101) {
         for w in sweep.windows(3) {
-            let c = |i: usize| w[i].metrics.coaptation_mm;
-            let f = |i: usize| w[i].metrics.peak_force_n;
+            let c = |i: usize| w[i].metrics.summary.coaptation_mm;
+            let f = |i: usize| w[i].metrics.summary.peak_force_n;
             let neighbours_agree = (c(0) - c(2)).abs() < 0.02 && (f(0) - f(2)).abs() < 2e-3;
             let odd = (c(1) - c(0)).abs() > 0.1 || (f(1) - f(0)).abs() > 0.02;
             assert!(

@@ -199,7 +199,7 @@ pub const RUPTURE_TOL: Real = 0.002;
 fn chorda_forces(net: &Network, seg_forces: &[Real]) -> Vec<Real> {
     net.chordae
         .iter()
-        .map(|ch| if ch.ruptured { 0.0 } else { ch.segments.clone().map(|k| seg_forces[k]).fold(0.0, Real::max) })
+        .map(|ch| if ch.ruptured { 0.0 } else { ch.force(seg_forces) })
         .collect()
 }
 

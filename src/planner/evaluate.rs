@@ -6,6 +6,7 @@
 use super::layout::{Layout, cut_name};
 use crate::case::{Case, ChordaKind, Objective, Plan};
 use crate::mechanics::network::{Mode, Network};
+use crate::mechanics::results::Summary;
 use crate::mechanics::{Simulator, Status, mechanical, results};
 use crate::montecarlo::{self, Criteria, Draws, Nominal, Risk, Subject};
 use crate::tissue::{Suture, critical_force_under};
@@ -18,18 +19,12 @@ pub struct Metrics {
     pub status: Status,
     /// Residual of the solve, N.
     pub residual_n: Real,
-    /// Largest chorda force (native or neo), N.
-    pub peak_force_n: Real,
-    /// The chorda that carries it.
-    pub peak_chorda: String,
-    /// Largest F/F* (F* from `tissue_limits`; the suture limit for neochordae).
-    pub max_utilisation: Real,
-    /// cv of the loaded chordae's forces.
-    pub cv: Real,
-    /// Coaptation length, mm.
-    pub coaptation_mm: Real,
-    /// Prolapse, mm.
-    pub prolapse_mm: Real,
+    /// The valve's numbers, the one record the simulator, the planner and
+    /// the outputs share: the largest chorda force (native or neo) and the
+    /// chorda that carries it, the largest F/F* (F* from `tissue_limits`;
+    /// the suture limit for neochordae), the cv of the loaded chordae's
+    /// forces, coaptation and prolapse (NaN when the solve failed).
+    pub summary: Summary,
     /// Every constraint met and the solve converged.
     pub feasible: bool,
     /// What is violated, in words.
@@ -51,10 +46,10 @@ impl Metrics {
     /// The value of `objective` (lower is better); `pareto` ranks by peak.
     pub fn objective(&self, plan: &Plan) -> Real {
         match plan.objective {
-            Objective::Peak | Objective::Pareto => self.peak_force_n,
-            Objective::Utilisation => self.max_utilisation,
-            Objective::Uniform => self.cv,
-            Objective::Weighted => plan.weights.0 * self.peak_force_n + plan.weights.1 * self.cv,
+            Objective::Peak | Objective::Pareto => self.summary.peak_force_n,
+            Objective::Utilisation => self.summary.max_utilisation,
+            Objective::Uniform => self.summary.cv,
+            Objective::Weighted => plan.weights.0 * self.summary.peak_force_n + plan.weights.1 * self.summary.cv,
         }
     }
 
@@ -72,12 +67,14 @@ impl Metrics {
         Metrics {
             status,
             residual_n,
-            peak_force_n: Real::NAN,
-            peak_chorda: String::new(),
-            max_utilisation: Real::NAN,
-            cv: Real::NAN,
-            coaptation_mm: Real::NAN,
-            prolapse_mm: Real::NAN,
+            summary: Summary {
+                peak_force_n: Real::NAN,
+                peak_chorda: String::new(),
+                max_utilisation: Real::NAN,
+                cv: Real::NAN,
+                coaptation_mm: Real::NAN,
+                prolapse_mm: Real::NAN,
+            },
             feasible: false,
             violations: vec![why],
             violation: 1e3,
@@ -151,16 +148,8 @@ pub struct LoadResult {
     pub feasible: bool,
     /// The solve converged (the numbers below are meaningless otherwise).
     pub converged: bool,
-    /// Largest chorda force, N.
-    pub peak_force_n: Real,
-    /// The chorda carrying it.
-    pub peak_chorda: String,
-    /// Largest F/F*.
-    pub max_utilisation: Real,
-    /// Coaptation, mm.
-    pub coaptation_mm: Real,
-    /// Prolapse, mm.
-    pub prolapse_mm: Real,
+    /// Its numbers ([`Metrics::summary`] at this load case).
+    pub summary: Summary,
 }
 
 /// The offsets from the nominal lengths at which [`Evaluator::eval_robust`]
@@ -489,12 +478,14 @@ impl Evaluator {
         Metrics {
             status: Status::Converged,
             residual_n,
-            peak_force_n: peak.0,
-            peak_chorda: net.chordae[peak.1].name.clone(),
-            max_utilisation: umax,
-            cv: results::cv(chorda_forces.into_iter()),
-            coaptation_mm: coapt,
-            prolapse_mm: prolapse,
+            summary: Summary {
+                peak_force_n: peak.0,
+                peak_chorda: net.chordae[peak.1].name.clone(),
+                max_utilisation: umax,
+                cv: results::cv(chorda_forces.into_iter()),
+                coaptation_mm: coapt,
+                prolapse_mm: prolapse,
+            },
             feasible: violations.is_empty(),
             violations,
             violation,
@@ -542,11 +533,7 @@ impl Evaluator {
                 peak_mmhg: mmhg,
                 feasible: c.feasible,
                 converged: c.status.is_converged(),
-                peak_force_n: c.peak_force_n,
-                peak_chorda: c.peak_chorda,
-                max_utilisation: c.max_utilisation,
-                coaptation_mm: c.coaptation_mm,
-                prolapse_mm: c.prolapse_mm,
+                summary: c.summary,
             });
             self.sim.set_positions(&nominal_x);
         }
@@ -587,11 +574,12 @@ impl Evaluator {
                 m.violation += c.violation.min(1e3);
             }
             if c.status.is_converged() {
-                m.peak_force_n = m.peak_force_n.max(c.peak_force_n);
-                m.max_utilisation = m.max_utilisation.max(c.max_utilisation);
-                m.cv = m.cv.max(c.cv);
-                m.coaptation_mm = m.coaptation_mm.min(c.coaptation_mm);
-                m.prolapse_mm = m.prolapse_mm.max(c.prolapse_mm);
+                let (w, b) = (&mut m.summary, &c.summary);
+                w.peak_force_n = w.peak_force_n.max(b.peak_force_n);
+                w.max_utilisation = w.max_utilisation.max(b.max_utilisation);
+                w.cv = w.cv.max(b.cv);
+                w.coaptation_mm = w.coaptation_mm.min(b.coaptation_mm);
+                w.prolapse_mm = w.prolapse_mm.max(b.prolapse_mm);
                 for (a, b) in m.neo_forces_n.iter_mut().zip(&c.neo_forces_n) {
                     *a = a.max(*b);
                 }

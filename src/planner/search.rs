@@ -512,7 +512,8 @@ fn pareto_front(pts: &[(bool, Real, Real)]) -> Vec<bool> {
 /// at their nominal optima, or finished plans at the numbers they are
 /// reported with (their robust lengths).
 fn mark_pareto<T>(r: &mut [T], metrics: impl Fn(&T) -> &Metrics, pareto: impl Fn(&mut T) -> &mut bool) {
-    let pts: Vec<(bool, Real, Real)> = r.iter().map(metrics).map(|m| (m.feasible, m.peak_force_n, m.cv)).collect();
+    let pts: Vec<(bool, Real, Real)> =
+        r.iter().map(metrics).map(|m| (m.feasible, m.summary.peak_force_n, m.summary.cv)).collect();
     for (p, f) in r.iter_mut().zip(pareto_front(&pts)) {
         *pareto(p) = f;
     }

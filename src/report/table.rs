@@ -218,8 +218,8 @@ pub fn worst_load(m: &crate::planner::Metrics) -> String {
     }
     m.load_cases
         .iter()
-        .max_by(|a, b| a.max_utilisation.total_cmp(&b.max_utilisation))
-        .map(|l| format!("{} ({:.0} mmHg) u {:.3}", l.name, l.peak_mmhg, l.max_utilisation))
+        .max_by(|a, b| a.summary.max_utilisation.total_cmp(&b.summary.max_utilisation))
+        .map(|l| format!("{} ({:.0} mmHg) u {:.3}", l.name, l.peak_mmhg, l.summary.max_utilisation))
         .unwrap_or_else(|| "-".to_string())
 }
 
@@ -362,12 +362,12 @@ pub fn plan_table(case: &crate::case::Case, res: &crate::planner::PlanResult) ->
             r.rank,
             r.tie_group.map(|g| g.to_string()).unwrap_or_else(|| "-".into()),
             r.layout.describe(case),
-            num(m.peak_force_n, 4),
-            if ok { m.peak_chorda.as_str() } else { "-" },
-            num(m.max_utilisation, 3),
-            num(m.cv, 3),
-            num(m.coaptation_mm, 2),
-            num(m.prolapse_mm, 2),
+            num(m.summary.peak_force_n, 4),
+            if ok { m.summary.peak_chorda.as_str() } else { "-" },
+            num(m.summary.max_utilisation, 3),
+            num(m.summary.cv, 3),
+            num(m.summary.coaptation_mm, 2),
+            num(m.summary.prolapse_mm, 2),
             neo,
             windows,
             ps,
@@ -414,12 +414,12 @@ pub fn compare_table(
             "{:<28} {:<14} {:>9} {:<10} {:>7} {:>6} {:>7} {:>7}",
             r.name,
             m.status.as_str(),
-            num(m.peak_force_n, 4),
-            if ok { m.peak_chorda.as_str() } else { "-" },
-            num(m.max_utilisation, 4),
-            num(m.cv, 3),
-            num(m.coaptation_mm, 2),
-            num(m.prolapse_mm, 2),
+            num(m.summary.peak_force_n, 4),
+            if ok { m.summary.peak_chorda.as_str() } else { "-" },
+            num(m.summary.max_utilisation, 4),
+            num(m.summary.cv, 3),
+            num(m.summary.coaptation_mm, 2),
+            num(m.summary.prolapse_mm, 2),
         );
         if risk {
             let (ps, at) = risk_cells(r.risk.as_ref());

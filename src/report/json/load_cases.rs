@@ -40,11 +40,11 @@ pub fn load_cases_json(m: &crate::planner::Metrics) -> Vec<LoadCaseJson> {
                 name: l.name.clone(),
                 peak_mmhg: l.peak_mmhg,
                 feasible: l.feasible,
-                peak_force_n: ok.then_some(l.peak_force_n),
-                peak_chorda: ok.then(|| l.peak_chorda.clone()),
-                max_utilisation: ok.then_some(l.max_utilisation),
-                coaptation_mm: ok.then_some(l.coaptation_mm),
-                prolapse_mm: ok.then_some(l.prolapse_mm),
+                peak_force_n: ok.then_some(l.summary.peak_force_n),
+                peak_chorda: ok.then(|| l.summary.peak_chorda.clone()),
+                max_utilisation: ok.then_some(l.summary.max_utilisation),
+                coaptation_mm: ok.then_some(l.summary.coaptation_mm),
+                prolapse_mm: ok.then_some(l.summary.prolapse_mm),
             }
         })
         .collect()
