@@ -197,10 +197,7 @@ pub const RUPTURE_TOL: Real = 0.002;
 /// The largest force of each chorda from segment forces, N (0 for a
 /// ruptured one).
 fn chorda_forces(net: &Network, seg_forces: &[Real]) -> Vec<Real> {
-    net.chordae
-        .iter()
-        .map(|ch| if ch.ruptured { 0.0 } else { ch.force(seg_forces) })
-        .collect()
+    net.chordae.iter().map(|ch| if ch.ruptured { 0.0 } else { ch.force(seg_forces) }).collect()
 }
 
 /// max over intact chordae of F/F* - 1: positive when one is past F*.

@@ -64,5 +64,5 @@ pub mod status;
 pub mod workspace;
 
 pub use network::{Mode, Network, Workspace};
-pub use simulator::{Perturbation, Simulator};
+pub use simulator::{Perturbation, Repair, RepairNeochord, Simulator};
 pub use status::{SolveReport, Status};

@@ -2,7 +2,7 @@
 //! network, its Newton workspace, its current state and the base path its
 //! solves from rest resume. The planner, the Monte Carlo, the report and
 //! the command line go through it: they change the valve only with its
-//! methods (a repair, neochord lengths, a sample's [`Perturbation`]),
+//! methods (a [`Repair`], neochord lengths, a sample's [`Perturbation`]),
 //! solve it (from rest, warm), and read its results and sensitivities.
 
 use super::mechanical::{self, BasePath, WarmBase};
@@ -10,8 +10,8 @@ use super::network::{Mode, Network, Workspace};
 use super::results::{self, Frame};
 use super::sensitivity::{self, LengthSensitivity, RestLength, SensitivityError};
 use super::{SolveReport, kinematic};
-use crate::case::{Case, PointRef};
-use crate::tissue::SegmentLaw;
+use crate::case::{Case, Side};
+use crate::tissue::{SegmentLaw, Suture};
 use crate::{MMHG_TO_N_PER_MM2, Real, Vec2};
 use std::sync::Arc;
 
@@ -30,6 +30,33 @@ pub struct Perturbation {
     pub papillary: Vec<Vec2>,
     /// The factor on the leaflets' modulus (1 as built).
     pub leaflet_factor: Real,
+}
+
+/// A repair of a valve: native segments cut and neochordae added (what a
+/// planner's layout makes of a case).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Repair {
+    /// The segments cut: (chorda, segment within it), case order.
+    pub cuts: Vec<(usize, usize)>,
+    /// The neochordae added, in order.
+    pub neochordae: Vec<RepairNeochord>,
+}
+
+/// One neochord of a [`Repair`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct RepairNeochord {
+    /// Its chorda name (N1, …).
+    pub name: String,
+    /// The papillary tip it is anchored on (index into the case's tips).
+    pub tip: usize,
+    /// The leaflet node it is sewn to.
+    pub attach: (Side, usize),
+    /// Its sewn length, mm.
+    pub length_mm: Real,
+    /// Its stiffness c = E S / l0, N/mm.
+    pub stiffness: Real,
+    /// The suture (its limit is the neochord's F*).
+    pub suture: Suture,
 }
 
 /// One valve ready to be solved many times (see the module doc).
@@ -72,34 +99,20 @@ impl Simulator {
         self
     }
 
-    /// The valve with the repair that `repaired` (this valve's case with a
-    /// layout applied by the planner) describes
-    /// beyond it: the segments it cuts stop carrying load, and the chordae
-    /// it adds after this valve's (neochordae, papillary tip to leaflet
-    /// node) join the network. The state, pressure and base path are kept
-    /// (the neochordae join existing nodes).
-    pub fn repaired(&self, repaired: &Case) -> Self {
+    /// The valve with `repair` made on it: the segments it cuts stop
+    /// carrying load, and its neochordae (papillary tip to leaflet node)
+    /// join the network as chordae after this valve's. The state, pressure
+    /// and base path are kept (the neochordae join existing nodes).
+    pub fn repaired(&self, repair: &Repair) -> Self {
         let mut net = self.net.clone();
-        let n_native = net.chordae.len();
-        for (ci, c) in repaired.chordae.iter().enumerate().take(n_native) {
-            let start = net.chordae[ci].segments.start;
-            for (k, s) in c.segments.iter().enumerate() {
-                if s.cut {
-                    net.segments[start + k].active = false;
-                }
-            }
+        for &(chorda, segment) in &repair.cuts {
+            let k = net.chordae[chorda].segments.start + segment;
+            net.segments[k].active = false;
         }
-        for c in &repaired.chordae[n_native..] {
-            for s in &c.segments {
-                let node = |r: PointRef| match r {
-                    PointRef::Leaflet { side, node } => net.leaflet_nodes[side as usize][node],
-                    PointRef::Papillary(i) => net.papillary_nodes[i],
-                    PointRef::Inner(_) => unreachable!("a repair's neochord joins a tip and a leaflet node"),
-                };
-                let (a, b) = (node(s.from), node(s.to));
-                let stiffness = s.law.linear_stiffness().expect("a neochord is linear elastic");
-                net.add_neochord(c.name.clone(), a, b, s.rest_mm, stiffness, c.critical_n);
-            }
+        for n in &repair.neochordae {
+            let anchor = net.papillary_nodes[n.tip];
+            let attach = net.leaflet_nodes[n.attach.0 as usize][n.attach.1];
+            net.add_neochord(n.name.clone(), anchor, attach, n.length_mm, n.stiffness, n.suture.limit_n);
         }
         let ws = Workspace::new(&net);
         Self { net, ws, x: self.x.clone(), dp: self.dp, base: self.base.clone() }

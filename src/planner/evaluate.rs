@@ -247,7 +247,7 @@ impl Evaluator {
     /// plan-N1 … when the case uses those names).
     pub fn new(case: &Case, base: &Simulator, layout: &Layout) -> Self {
         let plan = plan_of(case);
-        let sim = base.repaired(&layout.apply(case));
+        let sim = base.repaired(&layout.repair(case));
         let net = sim.network();
         let neo_segments = net.chordae[case.chordae.len()..].iter().map(|c| c.segments.start).collect();
         let sf = plan.safety_factor;

@@ -2,6 +2,7 @@
 
 use crate::Real;
 use crate::case::{Case, Chorda, ChordaKind, ChordaState, PointRef, Segment, SegmentRef, Side};
+use crate::mechanics::{Repair, RepairNeochord};
 use crate::tissue::{SegmentLaw, TissueState};
 
 /// One neochord of a layout: anchored on a papillary tip, sewn to a leaflet
@@ -26,34 +27,60 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// `case` with this layout applied: the one way a layout becomes a
-    /// repair. Its cuts are marked on the case's segments, and each
-    /// neochord is a chorda of its own named N1, N2, … (plan-N1 … when the
-    /// case uses those names), a suture of the case's `[plan]` from its
-    /// papillary tip to its leaflet node, at its length (the plan's longest
-    /// length when it has none yet). The simulator builds the repaired
-    /// valve from it ([`crate::mechanics::Simulator::repaired`]), so do the
-    /// cycle, the pictures and the report.
-    pub fn apply(&self, case: &Case) -> Case {
+    /// The repair this layout makes on `case`: the one way a layout
+    /// becomes a repair. Its cuts are the case's segments it names, and
+    /// each neochord is a chorda of its own named N1, N2, … (plan-N1 …
+    /// when the case uses those names), a suture of the case's `[plan]`
+    /// from its papillary tip to its leaflet node, at its length (the
+    /// plan's longest length when it has none yet). The simulator applies
+    /// it to the valve ([`crate::mechanics::Simulator::repaired`]);
+    /// [`Layout::apply`] writes it into a case for the cycle, the pictures
+    /// and the report.
+    pub fn repair(&self, case: &Case) -> Repair {
         let plan = case.plan.clone().unwrap_or_default();
-        let mut c = case.clone();
-        for cut in &self.cuts {
-            c.chordae[cut.chorda].segments[cut.segment].cut = true;
-        }
         let prefix = if case.chordae.iter().any(|ch| ch.name.starts_with('N')) { "plan-N" } else { "N" };
-        for (i, n) in self.neos.iter().enumerate() {
-            let s = plan.suture;
-            let l = if n.length_mm > 0.0 { n.length_mm } else { plan.length_mm.1 };
+        let s = plan.suture;
+        Repair {
+            cuts: self.cuts.iter().map(|c| (c.chorda, c.segment)).collect(),
+            neochordae: self
+                .neos
+                .iter()
+                .enumerate()
+                .map(|(i, n)| {
+                    let l = if n.length_mm > 0.0 { n.length_mm } else { plan.length_mm.1 };
+                    RepairNeochord {
+                        name: format!("{prefix}{}", i + 1),
+                        tip: n.anchor,
+                        attach: n.attach,
+                        length_mm: l,
+                        stiffness: s.stiffness(l),
+                        suture: s,
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// `case` with this layout's [`Layout::repair`] written into it: its
+    /// cuts marked on the case's segments, its neochordae appended.
+    pub fn apply(&self, case: &Case) -> Case {
+        let mut c = case.clone();
+        let r = self.repair(case);
+        for &(chorda, segment) in &r.cuts {
+            c.chordae[chorda].segments[segment].cut = true;
+        }
+        for n in r.neochordae {
+            let s = n.suture;
             c.chordae.push(Chorda {
-                name: format!("{prefix}{}", i + 1),
+                name: n.name,
                 kind: ChordaKind::Neochord,
                 inner: Vec::new(),
                 segments: vec![Segment {
-                    from: PointRef::Papillary(n.anchor),
+                    from: PointRef::Papillary(n.tip),
                     to: PointRef::Leaflet { side: n.attach.0, node: n.attach.1 },
-                    rest_mm: l,
+                    rest_mm: n.length_mm,
                     rest_given: true,
-                    law: SegmentLaw::Linear { c: s.stiffness(l) },
+                    law: SegmentLaw::Linear { c: n.stiffness },
                     cut: false,
                 }],
                 cross_section_mm2: s.area_mm2(),

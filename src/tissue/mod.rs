@@ -6,6 +6,7 @@
 //! - [`table2`]: Table 2 (critical tensile modulus and elongation, human
 //!   chordae), the critical force F* = E* (dL*/100) S, and which row's F*
 //!   applies under a plan's `tissue_limits`.
+//! - [`five_element`]: the five-element viscoelastic law and its time step.
 //! - [`suture`]: the PTFE neochord (c = E S / l0).
 //! - [`law`]: the segment law as the solvers see it.
 
