@@ -7,7 +7,7 @@
 
 use super::model::{
     AxialMember, COAPTATION_FACTOR, Discretisation, LeafletScratch, Leaflets, SolveHints, atrial_normal_sign,
-    follower_force, rederive_rest, remap_nodes,
+    follower_force, own_scratch, own_scratch_mut, rederive_rest, remap_nodes,
 };
 use crate::case::{Case, LeafletModel, Side};
 use crate::mechanics::assembly::{Asm, DerivedNodes, axial};
@@ -95,26 +95,6 @@ pub struct LinkScratch {
     clear_pair: [u32; 3],
     /// The clearance of the last assembly, mm.
     clearance: Real,
-}
-
-impl LeafletScratch for LinkScratch {
-    fn clone_box(&self) -> Box<dyn LeafletScratch> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
-    }
-}
-
-fn scratch(s: &dyn LeafletScratch) -> &LinkScratch {
-    s.as_any().downcast_ref().expect("a link chain's scratch")
-}
-
-fn scratch_mut(s: &mut dyn LeafletScratch) -> &mut LinkScratch {
-    s.as_any_mut().downcast_mut().expect("a link chain's scratch")
 }
 
 /// Convergence order of the link chain's chordal forces in the link
@@ -450,7 +430,7 @@ impl Leaflets for LinkChain {
                 }
             }
         }
-        let s = scratch_mut(scratch);
+        let s: &mut LinkScratch = own_scratch_mut(scratch);
         let clearance = match &self.contact {
             Some(c) => self.contact_assemble(c, x, asm, s),
             None => Real::INFINITY,
@@ -473,7 +453,7 @@ impl Leaflets for LinkChain {
     /// distance at `x` to the link interpolated along the step.
     fn contact_entry_cut(&self, x: &[Vec2], scratch: &dyn LeafletScratch) -> Option<Real> {
         let c = self.contact.as_ref()?;
-        let s = self::scratch(scratch);
+        let s: &LinkScratch = own_scratch(scratch);
         if s.clear_pair[0] == u32::MAX || s.clearance >= c.gap {
             return None;
         }

@@ -61,10 +61,33 @@ pub trait LeafletScratch: Any + Debug + Send + Sync {
     fn as_any_mut(&mut self) -> &mut dyn Any;
 }
 
+impl<T: Any + Clone + Debug + Send + Sync> LeafletScratch for T {
+    fn clone_box(&self) -> Box<dyn LeafletScratch> {
+        Box::new(self.clone())
+    }
+    fn as_any(&self) -> &dyn Any {
+        self
+    }
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
+    }
+}
+
 impl Clone for Box<dyn LeafletScratch> {
     fn clone(&self) -> Self {
-        self.clone_box()
+        LeafletScratch::clone_box(&**self)
     }
+}
+
+/// The model's own scratch `T` in `s` (a model is only handed the scratch
+/// it made, [`Leaflets::new_scratch`]).
+pub(super) fn own_scratch<T: Any>(s: &dyn LeafletScratch) -> &T {
+    s.as_any().downcast_ref().expect("a leaflet model is handed its own scratch")
+}
+
+/// [`own_scratch`], to write.
+pub(super) fn own_scratch_mut<T: Any>(s: &mut dyn LeafletScratch) -> &mut T {
+    s.as_any_mut().downcast_mut().expect("a leaflet model is handed its own scratch")
 }
 
 /// A leaflet model: the two leaflets of a slice, discretised one way.
@@ -198,7 +221,7 @@ pub trait Leaflets: Debug + Send + Sync {
 
 impl Clone for Box<dyn Leaflets> {
     fn clone(&self) -> Self {
-        self.clone_box()
+        Leaflets::clone_box(&**self)
     }
 }
 

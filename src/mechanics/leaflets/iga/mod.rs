@@ -34,7 +34,7 @@
 
 use super::model::{
     AxialMember, COAPTATION_FACTOR, Discretisation, LeafletScratch, Leaflets, Scaffold, SolveHints, atrial_normal_sign,
-    directional, rederive_rest,
+    directional, own_scratch, own_scratch_mut, rederive_rest,
 };
 use crate::case::{Case, IgaMesh, LeafletModel, Side};
 use crate::iga::rod::{Rod, RodOptions, RodSection};
@@ -453,26 +453,6 @@ fn polyline_turns(p: &[Vec2]) -> Vec<Real> {
         .collect()
 }
 
-impl LeafletScratch for IgaScratch {
-    fn clone_box(&self) -> Box<dyn LeafletScratch> {
-        Box::new(self.clone())
-    }
-    fn as_any(&self) -> &dyn Any {
-        self
-    }
-    fn as_any_mut(&mut self) -> &mut dyn Any {
-        self
-    }
-}
-
-fn scratch(s: &dyn LeafletScratch) -> &IgaScratch {
-    s.as_any().downcast_ref().expect("an isogeometric scratch")
-}
-
-fn scratch_mut(s: &mut dyn LeafletScratch) -> &mut IgaScratch {
-    s.as_any_mut().downcast_mut().expect("an isogeometric scratch")
-}
-
 impl Leaflets for IgaLeaflets {
     fn clone_box(&self) -> Box<dyn Leaflets> {
         Box::new(self.clone())
@@ -526,7 +506,7 @@ impl Leaflets for IgaLeaflets {
         scratch: &mut dyn LeafletScratch,
         early_contact: bool,
     ) -> Real {
-        self.assemble_rods(x, dp, asm, scratch_mut(scratch), early_contact);
+        self.assemble_rods(x, dp, asm, own_scratch_mut::<IgaScratch>(scratch), early_contact);
         Real::INFINITY
     }
 
@@ -540,7 +520,7 @@ impl Leaflets for IgaLeaflets {
 
     /// The Gauss point deepest in the other curve at the last assembly.
     fn contact_entry_cut(&self, x: &[Vec2], scratch: &dyn LeafletScratch) -> Option<Real> {
-        let (a, k, d1) = self::scratch(scratch).deepest?;
+        let (a, k, d1) = own_scratch::<IgaScratch>(scratch).deepest?;
         let gap = self.contact.gap;
         let d0 = self.gauss_point_distance(x, a, k, 100.0 * gap)?;
         (d0 > gap && d1 < gap).then(|| ((d0 - gap) / (d0 - d1)).clamp(1.0 / 1024.0, 0.5))
@@ -563,7 +543,7 @@ impl Leaflets for IgaLeaflets {
         scratch: &mut dyn LeafletScratch,
         _within: Option<(Real, Real)>,
     ) -> bool {
-        let cs = &mut scratch_mut(scratch).cross;
+        let cs = &mut own_scratch_mut::<IgaScratch>(scratch).cross;
         cs.sample(|x, out| self.polylines_into(x, out), x0, x1);
         crossing::polylines_cross_on_step(&cs.p0, &cs.p1)
     }
