@@ -217,7 +217,15 @@ mod tests {
             crate::Vec2::new(3.0, 0.0),
             crate::Vec2::new(6.0, 0.0),
         ];
-        Leaflet { side: Side::AL, points_mm: nodes.clone(), links: 3, thickness_mm: 1.0, modulus_mpa: 6.0, nodes }
+        Leaflet {
+            side: Side::AL,
+            points_mm: nodes.clone(),
+            links: 3,
+            thickness_mm: 1.0,
+            modulus_mpa: 6.0,
+            nodes,
+            stations: vec![0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0],
+        }
     }
 
     #[test]

@@ -44,7 +44,12 @@ impl<const D: usize> ArcLength<D> {
     /// |x'(u)|, the speed of the parameterisation.
     pub fn speed(&self, u: Real) -> Real {
         let mut b = CurveBasis::new(self.curve.knots()[0].degree(), 1);
-        self.curve.curve_basis(u, None, &mut b);
+        self.speed_with(u, &mut b)
+    }
+
+    /// [`ArcLength::speed`] with the caller's basis buffer (no allocation).
+    fn speed_with(&self, u: Real, b: &mut CurveBasis) -> Real {
+        self.curve.curve_basis(u, None, b);
         let mut d = nalgebra::SVector::<Real, D>::zeros();
         for (j, &r) in b.row(1).iter().enumerate() {
             d += self.curve.ctrl()[b.first + j] * r;
@@ -53,7 +58,8 @@ impl<const D: usize> ArcLength<D> {
     }
 
     fn integrate(&self, a: Real, b: Real) -> Real {
-        self.rule.on(a, b).map(|(u, w)| w * self.speed(u)).sum()
+        let mut cb = CurveBasis::new(self.curve.knots()[0].degree(), 1);
+        self.rule.on(a, b).map(|(u, w)| w * self.speed_with(u, &mut cb)).sum()
     }
 
     /// Total length of the curve.

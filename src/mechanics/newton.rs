@@ -21,6 +21,10 @@ use crate::{Real, Vec2};
 /// to return.
 pub const BAND_ITERATIONS: usize = 4;
 
+/// The most multiplier updates of one solve (the augmented Lagrangian of
+/// a leaflet model's constraints, [`super::leaflets::Leaflets::update_multipliers`]).
+pub const MAX_MULTIPLIER_UPDATES: usize = 30;
+
 /// Settings of one Newton solve.
 #[derive(Clone, Copy, Debug)]
 pub struct NewtonSettings {
@@ -150,8 +154,23 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
     // chord_below_cap), and how many did so in a row.
     let mut reuse = false;
     let mut chords = 0;
+    // Multiplier updates made (augmented Lagrangian).
+    let mut updates = 0;
     loop {
         if let Some(done) = verdict(net, x, res, it, tol, s.max_iter) {
+            // Converged with the constraint multipliers as they were: update
+            // them (augmented Lagrangian) and go on from here while that
+            // moves a force by more than the tolerance.
+            if matches!(done.status, NewtonStatus::Converged) && updates < MAX_MULTIPLIER_UPDATES {
+                let moved = net.leaflets.update_multipliers(x);
+                if moved > tol {
+                    updates += 1;
+                    res = net.assemble(x, dp, true, ws);
+                    reuse = false;
+                    res_prev = Real::INFINITY;
+                    continue;
+                }
+            }
             return done;
         }
         it += 1;

@@ -192,6 +192,20 @@ impl Rod {
         Ok(Self { curve, section, elements, quad, table, follower })
     }
 
+    /// Replaces the reference state at every quadrature point by
+    /// `f(u) = (speed |X'(u)|, turning rate dΘ/du)`: the rod's stress-free
+    /// shape given exactly (e.g. a leaflet's fitted curve by arc length,
+    /// `geometry::leaflet::RestShape`) instead of by its own control points,
+    /// so that every mesh of a leaflet has the same rest shape. The control
+    /// points stay the reference curve's (the start of a solve);
+    /// [`Rod::strains_at`] still measures against them.
+    pub fn set_reference(&mut self, f: impl Fn(Real) -> (Real, Real)) {
+        for q in self.quad.iter_mut() {
+            let (speed, turn) = f(q.u);
+            q.rf = PointRef { ea_over_l: self.section.ea / speed, ei_over_l: self.section.ei / speed, speed, turn };
+        }
+    }
+
     /// A straight stress-free rod from `start` along the unit direction
     /// `dir`, of length `length`, with `elements` equal elements of degree
     /// `degree` (control points at the Greville abscissae, so the

@@ -114,7 +114,8 @@ pub fn with_links(case: &Case, factor: usize) -> Case {
     c.leaflet_model = LeafletModel::Links;
     for l in c.leaflets.iter_mut() {
         l.links *= f;
-        l.nodes = crate::geometry::leaflet::stations_on_fit(&l.points_mm, l.links);
+        l.stations = crate::geometry::leaflet::subdivide_fractions(&l.stations, f);
+        l.nodes = crate::geometry::leaflet::points_at_fractions(&l.points_mm, &l.stations);
     }
     remap_nodes(&mut c, f);
     rederive_rest(&mut c);

@@ -27,7 +27,18 @@ pub use model::{
 };
 
 use super::mode::Mode;
-use crate::case::{Case, IgaMesh, LeafletModel};
+use crate::case::{AccuracyTarget, CONVERGED_FALLBACK_ELEMENTS_PER_LINK, Case, IgaMesh, LeafletModel, Side};
+
+/// The mesh an unresolved converged case is solved on (a library caller
+/// that skips `mechanics::accuracy::resolve`): the target's degree,
+/// [`CONVERGED_FALLBACK_ELEMENTS_PER_LINK`] elements per link.
+pub fn fallback_mesh(case: &Case, t: AccuracyTarget) -> IgaMesh {
+    let per = CONVERGED_FALLBACK_ELEMENTS_PER_LINK;
+    IgaMesh {
+        degree: t.degree,
+        elements: [per * case.leaflet(Side::AL).links, per * case.leaflet(Side::PL).links],
+    }
+}
 
 /// The leaflets of `s.case` for `mode`: the case's model in the mechanical
 /// mode, the prescribed link chain in the kinematic mode.
@@ -36,6 +47,10 @@ pub fn build(mode: Mode, s: Scaffold) -> Box<dyn Leaflets> {
         (Mode::Kinematic, _) => Box::new(LinkChain::prescribed(s.case, s.leaflet_nodes)),
         (Mode::Mechanical, LeafletModel::Links) => Box::new(LinkChain::mechanical(s.case, s.leaflet_nodes, s.free)),
         (Mode::Mechanical, LeafletModel::Iga(mesh)) => Box::new(IgaLeaflets::on_network(s, mesh)),
+        (Mode::Mechanical, LeafletModel::Converged(t)) => {
+            let mesh = fallback_mesh(s.case, t);
+            Box::new(IgaLeaflets::on_network(s, mesh))
+        }
     }
 }
 
@@ -45,6 +60,7 @@ pub fn discretisation(case: &Case) -> Discretisation {
     match case.leaflet_model {
         LeafletModel::Links => link_chain::discretisation(case),
         LeafletModel::Iga(mesh) => iga::discretisation(mesh),
+        LeafletModel::Converged(t) => iga::discretisation(fallback_mesh(case, t)),
     }
 }
 
@@ -54,6 +70,10 @@ pub fn refined(case: &Case) -> Case {
     match case.leaflet_model {
         LeafletModel::Links => link_chain::with_links(case, 2),
         LeafletModel::Iga(m) => {
+            iga::with_iga(case, IgaMesh { degree: m.degree, elements: [2 * m.elements[0], 2 * m.elements[1]] })
+        }
+        LeafletModel::Converged(t) => {
+            let m = fallback_mesh(case, t);
             iga::with_iga(case, IgaMesh { degree: m.degree, elements: [2 * m.elements[0], 2 * m.elements[1]] })
         }
     }

@@ -217,6 +217,15 @@ pub trait Leaflets: Debug + Send + Sync {
     /// `scale` from the model as built (1 restores it): a Monte Carlo
     /// sample's leaflet factor.
     fn set_modulus_scale(&mut self, scale: Real);
+
+    /// After a converged Newton solve: updates the model's constraint
+    /// multipliers held in `x` (the isogeometric leaflets' tangent
+    /// continuity, an augmented Lagrangian) and returns the largest change
+    /// of a force this makes, N; the solve goes on until it is below its
+    /// tolerance. None (0) for a model without constraints.
+    fn update_multipliers(&self, _x: &mut [Vec2]) -> Real {
+        0.0
+    }
 }
 
 impl Clone for Box<dyn Leaflets> {

@@ -7,6 +7,7 @@
 use super::{IgaLeaflets, IgaScratch};
 use crate::mechanics::assembly::Asm;
 use crate::mechanics::curve_contact::{self, CurveState};
+use nalgebra::Matrix2;
 use crate::{Real, Vec2};
 
 impl IgaLeaflets {
@@ -54,7 +55,31 @@ impl IgaLeaflets {
                 }
             }
         }
+        self.g1_assemble(x, asm, s, jac);
         self.contact_assemble(asm, s, self.contact.gap, jac, !early);
+    }
+
+    /// The tangent-continuity penalty at every interior station
+    /// ([`g1_penalty`]), × the modulus scale.
+    fn g1_assemble(&self, x: &[Vec2], asm: &mut Asm, s: &IgaScratch, jac: bool) {
+        for side in 0..2 {
+            let q = &s.q[side];
+            for g in self.g1[side].iter() {
+                let t = g.ctrl;
+                let nodes = [self.ctrl[side][t[0]], self.ctrl[side][t[1]], self.ctrl[side][t[2]]];
+                let lambda = x[g.lambda_node as usize].x;
+                let (f, k) = g1_penalty(q[t[0]], q[t[1]], q[t[2]], g.k_over_n2 * self.modulus_scale, lambda, jac);
+                for n in 0..3 {
+                    asm.force_ctrl(nodes[n], f[n]);
+                }
+                if jac {
+                    asm.element_ctrl(&nodes, |i, j| {
+                        let b = &k[i][j];
+                        [b[(0, 0)], b[(1, 0)], b[(0, 1)], b[(1, 1)]]
+                    });
+                }
+            }
+        }
     }
 
     /// The penalty contact of the curves at the Gauss points of each (the
@@ -201,13 +226,10 @@ impl IgaLeaflets {
         for side in 0..2 {
             let q = self.control_points(side, x);
             let tab = &self.quad[side];
-            let rod = &self.rods[side];
             let follower = dp * self.width_mm * self.normal_sign[side];
             // Gauss weight per unit parameter: ds0 / |X'|.
-            let mut cb = rod.basis_buffer();
             for k in 0..tab.len() {
-                rod.basis_at(tab.u[k], &mut cb);
-                let wdu = tab.ds0[k] / rod.tangent(rod.reference(), &cb).norm();
+                let wdu = tab.ds0[k] / self.ref_speed[side];
                 let a = tab.tangent(k, &q);
                 let f = Vec2::new(-a.y, a.x) * (follower * wdu);
                 for (j, &r) in tab.r(k).iter().enumerate() {
@@ -217,3 +239,37 @@ impl IgaLeaflets {
         }
     }
 }
+
+/// The tangent-continuity (G1) penalty at a station's C0 knot: with the
+/// control polygon's legs u = s - a and v = b - s on either side of the
+/// station s, the augmented Lagrangian λ c + k/2 c² with c = u × v (zero
+/// exactly when the legs are parallel, whatever the rotation), λ the
+/// joint's multiplier and k = k_g / (|u0| |v0|)² (`k`, so that for small
+/// kinks φ the penalty is k_g φ²/2 in the leg lengths at rest).
+/// Returns the forces on (a, s, b) and, with `jac`, their derivatives:
+/// ∂f_n/∂x_m = -k ∇_n c ∇_m cᵀ - (k c + λ) ∂²c/∂x_n∂x_m, the bilinear c's
+/// second derivatives being ±J, J = [[0, 1], [-1, 0]].
+#[inline]
+pub fn g1_penalty(a: Vec2, s: Vec2, b: Vec2, k: Real, lambda: Real, jac: bool) -> ([Vec2; 3], [[Matrix2<Real>; 3]; 3]) {
+    let u = s - a;
+    let v = b - s;
+    let c = u.x * v.y - u.y * v.x;
+    let du = Vec2::new(v.y, -v.x);
+    let dv = Vec2::new(-u.y, u.x);
+    let g = [-du, du - dv, dv];
+    let m = -(k * c + lambda);
+    let f = [g[0] * m, g[1] * m, g[2] * m];
+    let mut kk = [[Matrix2::zeros(); 3]; 3];
+    if jac {
+        let j = Matrix2::new(0.0, 1.0, -1.0, 0.0);
+        let z = Matrix2::zeros();
+        let h = [[z, j, -j], [j.transpose(), z, j], [-j.transpose(), j.transpose(), z]];
+        for n in 0..3 {
+            for mm in 0..3 {
+                kk[n][mm] = -k * (g[n] * g[mm].transpose()) + h[n][mm] * m;
+            }
+        }
+    }
+    (f, kk)
+}
+

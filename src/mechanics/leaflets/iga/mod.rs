@@ -57,8 +57,9 @@ pub const IGA_ORDER: Real = 2.0;
 pub fn with_iga(case: &Case, mesh: IgaMesh) -> Case {
     let mut c = case.clone();
     c.leaflet_model = LeafletModel::Iga(mesh);
+    // The stations are the case's (the same for every model and mesh).
     for l in c.leaflets.iter_mut() {
-        l.nodes = crate::geometry::leaflet::stations_on_fit(&l.points_mm, l.links);
+        l.nodes = crate::geometry::leaflet::points_at_fractions(&l.points_mm, &l.stations);
     }
     rederive_rest(&mut c);
     c
@@ -99,13 +100,14 @@ struct Table {
 }
 
 impl Table {
-    fn new(rod: &Rod, pts: impl Iterator<Item = (Real, Real)>) -> Self {
+    /// The table of `rod` at `pts` (parameter, Gauss weight), the
+    /// reference speed being `speed` (the rest shape's length L).
+    fn new(rod: &Rod, pts: impl Iterator<Item = (Real, Real)>, speed: Real) -> Self {
         let mut cb = rod.basis_buffer();
         let w = rod.degree() + 1;
         let mut t = Table { w, ..Default::default() };
         for (u, wt) in pts {
             rod.basis_at(u, &mut cb);
-            let speed = rod.tangent(rod.reference(), &cb).norm();
             t.u.push(u);
             t.ds0.push(wt * speed);
             t.first.push(cb.first);
@@ -163,7 +165,8 @@ pub struct IgaLeaflets {
     pub normal_sign: [Real; 2],
     /// Slice width w, mm.
     pub width_mm: Real,
-    /// The interior stations.
+    /// Derived nodes: none (every station is a control point, at its C0
+    /// knot).
     pub derived: DerivedNodes,
     /// The stations of each leaflet (its nodes `AL:0` … `AL:links`).
     pub station_nodes: [Vec<u32>; 2],
@@ -175,6 +178,17 @@ pub struct IgaLeaflets {
     /// Turning angle of the station polyline at each interior station in
     /// the reference geometry (the folded-joint test of a flail leaflet).
     pub station_phi0: [Vec<Real>; 2],
+    /// Per global node: whether it is a control point that is not a
+    /// station (hidden: not a point of the slice).
+    hidden: Arc<Vec<bool>>,
+    /// Per leaflet, the control points (rod indices) around each interior
+    /// station, [before, station, after]: the tangent-continuity (G1)
+    /// penalty across the station's C0 knot.
+    pub g1: Arc<[Vec<G1Joint>; 2]>,
+    /// Per leaflet, the control-point index of each station.
+    pub station_ctrl: Arc<[Vec<usize>; 2]>,
+    /// The reference speed |X'| = L of each rod (arc-length parameter), mm.
+    pub ref_speed: [Real; 2],
     /// Gauss points of each rod (contact slaves, pressure work).
     quad: Arc<[Table; 2]>,
     /// Points along each curve for crossing tests, element ends included.
@@ -182,6 +196,53 @@ pub struct IgaLeaflets {
     /// The elements of each rod in power form (projections).
     poly: Arc<[PolyCurve; 2]>,
 }
+
+/// The stiffness of the tangent-continuity (G1) penalty across a
+/// station's C0 knot, N·mm/rad: a rotational spring k_g between the two
+/// legs of the control polygon at the station (the bending-strip idea of
+/// isogeometric shells, Kiendl et al. 2010), k_g = α EI / h with h the
+/// shorter adjacent element, α = [`G1_ALPHA`]. The penalty is the
+/// quadratic part of an augmented Lagrangian: its multipliers are updated
+/// until the constraint holds to the solve's tolerance, so k_g sets how
+/// fast that goes (and how well Newton converges), not the answer
+/// (docs/iga.md, "Chordae anywhere").
+pub fn g1_stiffness(ei: Real, h: Real) -> Real {
+    G1_ALPHA * ei / h
+}
+
+/// The multiplier updates of the augmented Lagrangian (module docs): λ +=
+/// k c at every joint; returns the largest change of a joint's force,
+/// |k c| |∇c|, N.
+pub fn update_g1_multipliers(me: &IgaLeaflets, x: &mut [Vec2]) -> Real {
+    let mut big: Real = 0.0;
+    for side in 0..2 {
+        for j in me.g1[side].iter() {
+            let [a, s, b] = j.ctrl.map(|c| x[me.ctrl[side][c] as usize]);
+            let (u, v) = (s - a, b - s);
+            let c = u.x * v.y - u.y * v.x;
+            let dl = j.k_over_n2 * me.modulus_scale * c;
+            x[j.lambda_node as usize].x += dl;
+            big = big.max(dl.abs() * (u.norm() + v.norm()));
+        }
+    }
+    big
+}
+
+/// The tangent-continuity penalty at one interior station.
+#[derive(Clone, Copy, Debug)]
+pub struct G1Joint {
+    /// The control points (rod indices) [before, station, after].
+    pub ctrl: [usize; 3],
+    /// k_g / (|u0| |v0|)², the penalty on (u × v)² / 2, N/mm³.
+    pub k_over_n2: Real,
+    /// The node whose x coordinate holds the joint's multiplier λ
+    /// (N/mm, on u × v): a prescribed pseudo-node, so that λ travels with
+    /// the state (warm starts) and not with the workspace.
+    pub lambda_node: u32,
+}
+
+/// The factor α of [`g1_stiffness`].
+pub const G1_ALPHA: Real = 100.0;
 
 /// Sample points per element of the crossing tests.
 const CROSS_SAMPLES: usize = 4;
@@ -276,44 +337,72 @@ impl IgaLeaflets {
         let mut names = Vec::new();
         let mut pos = Vec::new();
         let mut station_pos: [Vec<Vec2>; 2] = [Vec::new(), Vec::new()];
-        let mut derived = Vec::new();
+        let mut g1: [Vec<G1Joint>; 2] = [Vec::new(), Vec::new()];
+        let mut station_ctrls: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
         let mut next = first;
         let mut kc: Real = Real::INFINITY;
+        let mut hidden = vec![false; first as usize];
+        let mut ref_speed = [0.0; 2];
         for side in Side::BOTH {
             let l = case.leaflet(side);
             let i = side as usize;
             // Validation built the same curve (it cannot fail here).
-            let curve = crate::geometry::leaflet::iga_reference(&l.points_mm, mesh.degree, mesh.elements[i])
-                .expect("validated isogeometric leaflet");
+            let (curve, station_ctrl) =
+                crate::geometry::leaflet::iga_reference(&l.points_mm, &l.stations, mesh.degree, mesh.elements[i])
+                    .expect("validated isogeometric leaflet");
+            let shape = crate::geometry::leaflet::RestShape::new(&l.points_mm).expect("validated isogeometric leaflet");
             let section = RodSection::leaflet(l.modulus_mpa, l.thickness_mm, width);
-            let rod = Rod::new(curve, section, RodOptions::default()).expect("validated isogeometric leaflet");
+            let mut rod = Rod::new(curve, section, RodOptions::default()).expect("validated isogeometric leaflet");
+            // The rest shape is the fitted leaflet itself on every mesh.
+            rod.set_reference(|u| shape.reference_at(u));
+            ref_speed[i] = shape.length();
             let n = rod.n_ctrl();
             let ids = &leaflet_nodes[i];
-            ctrl[i].push(ids[0]);
-            for k in 1..n - 1 {
-                ctrl[i].push(next);
-                next += 1;
-                names.push(format!("{}:P{k}", side.as_str()));
-                pos.push(rod.reference()[k]);
-            }
-            ctrl[i].push(ids[l.links]);
-            let mut cb = rod.basis_buffer();
-            for k in 0..=l.links {
-                let u = k as Real / l.links as Real;
-                stations[i].push(u);
-                rod.basis_at(u, &mut cb);
-                station_pos[i].push(rod.point(rod.reference(), &cb));
-                if k > 0 && k < l.links {
-                    let masters = cb.row(0).iter().enumerate().map(|(j, &w)| (ctrl[i][cb.first + j], w)).collect();
-                    derived.push(Derived { node: ids[k], masters });
+            let mut next_station = 0;
+            for k in 0..n {
+                if next_station < station_ctrl.len() && station_ctrl[next_station] == k {
+                    ctrl[i].push(ids[next_station]);
+                    next_station += 1;
+                } else {
+                    ctrl[i].push(next);
+                    next += 1;
+                    hidden.push(true);
+                    names.push(format!("{}:P{k}", side.as_str()));
+                    pos.push(rod.reference()[k]);
                 }
             }
-            station_pos[i][0] = rod.reference()[0];
-            station_pos[i][l.links] = rod.reference()[n - 1];
-            let length = crate::iga::arclength::ArcLength::new(rod.curve(), 4).total();
+            for (k, &c) in station_ctrl.iter().enumerate() {
+                stations[i].push(l.stations[k]);
+                station_pos[i].push(rod.reference()[c]);
+                if k > 0 && k < l.links {
+                    let kv = &rod.curve().knots()[0];
+                    let knots = kv.knots();
+                    let p = mesh.degree;
+                    // The elements on either side of the station's knot.
+                    let (j0, j1) = (c + 1, c + p);
+                    let h = shape.length() * (knots[j0] - knots[j0 - 1]).min(knots[j1 + 1] - knots[j1]);
+                    let r = rod.reference();
+                    let n2 = (r[c] - r[c - 1]).norm_squared() * (r[c + 1] - r[c]).norm_squared();
+                    let kg = g1_stiffness(section.ei, h);
+                    g1[i].push(G1Joint { ctrl: [c - 1, c, c + 1], k_over_n2: kg / n2, lambda_node: u32::MAX });
+                }
+            }
+            station_ctrls[i] = station_ctrl;
+            let length = shape.length();
             let ell = length / l.links as Real;
             kc = kc.min(10.0 * section.ea / (ell * ell));
             rods.push(rod);
+        }
+        // The multipliers of the tangent-continuity constraints, one
+        // prescribed pseudo-node each (hidden), after the control points.
+        for (i, side) in Side::BOTH.iter().enumerate() {
+            for (k, j) in g1[i].iter_mut().enumerate() {
+                j.lambda_node = next;
+                next += 1;
+                hidden.push(true);
+                names.push(format!("{}:G{}", side.as_str(), k + 1));
+                pos.push(Vec2::zeros());
+            }
         }
         let [r0, r1]: [Rod; 2] = rods.try_into().expect("two rods");
         let rods = [r0, r1];
@@ -325,7 +414,7 @@ impl IgaLeaflets {
                 pts.extend(rod.element_quadrature(e));
                 starts.push(pts.len());
             }
-            Table { starts, ..Table::new(rod, pts.into_iter()) }
+            Table { starts, ..Table::new(rod, pts.into_iter(), ref_speed[i]) }
         });
         let samples = [0, 1].map(|i| {
             let rod = &rods[i];
@@ -336,7 +425,7 @@ impl IgaLeaflets {
                     pts.push((lo + (hi - lo) * k as Real / CROSS_SAMPLES as Real, 0.0));
                 }
             }
-            Table::new(rod, pts.into_iter())
+            Table::new(rod, pts.into_iter(), ref_speed[i])
         });
         let station_phi0 = [0, 1].map(|i| polyline_turns(&station_pos[i]));
         let poly = [PolyCurve::new(&rods[0]), PolyCurve::new(&rods[1])];
@@ -349,7 +438,11 @@ impl IgaLeaflets {
             stations,
             normal_sign: [atrial_normal_sign(hinge_x, Side::AL), atrial_normal_sign(hinge_x, Side::PL)],
             width_mm: width,
-            derived: DerivedNodes::new(derived, n_nodes),
+            derived: DerivedNodes::new(Vec::new(), n_nodes),
+            hidden: { hidden.resize(n_nodes, false); Arc::new(hidden) },
+            g1: Arc::new(g1),
+            station_ctrl: Arc::new(station_ctrls),
+            ref_speed,
             station_nodes: leaflet_nodes.clone(),
             contact: CurveContactSettings { gap, kc_per_mm: kc },
             modulus_scale: 1.0,
@@ -370,7 +463,7 @@ impl IgaLeaflets {
     /// Whether node `g` is an interior control point (not a point of the
     /// slice: not reported among the points).
     pub fn is_interior_ctrl(&self, g: u32) -> bool {
-        self.ctrl.iter().any(|c| c.len() > 2 && c[1..c.len() - 1].contains(&g))
+        self.hidden.get(g as usize).copied().unwrap_or(false)
     }
 
     /// Writes the position of every derived node from its control points.
@@ -597,5 +690,9 @@ impl Leaflets for IgaLeaflets {
 
     fn set_modulus_scale(&mut self, scale: Real) {
         self.modulus_scale = scale;
+    }
+
+    fn update_multipliers(&self, x: &mut [Vec2]) -> Real {
+        update_g1_multipliers(self, x)
     }
 }
