@@ -57,23 +57,112 @@ pub struct Leaflet {
     pub thickness_mm: Real,
     /// Axial modulus, MPa. Default 6.
     pub modulus_mpa: Real,
-    /// The `links + 1` nodes, hinge first. With the isogeometric model,
-    /// the stations: `links + 1` points equally spaced in arc length along
-    /// the fitted curve ([`crate::geometry::leaflet::fitted_curve`]), also
-    /// when exactly `links + 1` points are given.
+    /// The `links + 1` nodes (stations), hinge first, the same for every
+    /// leaflet model: the given points when exactly `links + 1` are given,
+    /// otherwise `links + 1` points equally spaced in arc length along the
+    /// fitted curve ([`crate::geometry::leaflet::fitted_curve`]).
     pub nodes: Vec<Vec2>,
+    /// The arc-length fraction of each node on the fitted curve
+    /// ([`crate::geometry::leaflet::station_fractions`]), hinge 0, free
+    /// edge 1: where the isogeometric leaflet's stations sit.
+    pub stations: Vec<Real>,
 }
 
 /// How the leaflets are modelled (`leaflet.model`, one model for both).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum LeafletModel {
-    /// The paper's chain of `links` links with bending springs (the
-    /// default; model.md, "Discretisation of the mechanical mode").
-    #[default]
+    /// The paper's chain of `links` links with bending springs (model.md,
+    /// "Discretisation of the mechanical mode"): `model = "links"`.
     Links,
-    /// Isogeometric Kirchhoff rods on NURBS curves (docs/iga.md): the
-    /// leaflet's points `AL:k` are stations on the curve.
+    /// Isogeometric Kirchhoff rods on NURBS curves (docs/iga.md) on a mesh
+    /// the case fixes: the leaflet's points `AL:k` are stations on the
+    /// curve.
     Iga(IgaMesh),
+    /// The default (`model = "converged"`): isogeometric rods on the
+    /// coarsest mesh whose estimated error meets the target, chosen by
+    /// `mechanics::accuracy::resolve` (which turns this into
+    /// [`LeafletModel::Iga`] and records the estimate in
+    /// [`Case::accuracy`]). Solved unresolved, it stands for
+    /// [`CONVERGED_FALLBACK_ELEMENTS_PER_LINK`] elements per link.
+    Converged(AccuracyTarget),
+}
+
+impl Default for LeafletModel {
+    /// The converged default with the default targets.
+    fn default() -> Self {
+        LeafletModel::Converged(AccuracyTarget::default())
+    }
+}
+
+/// The accuracy a converged case asks for (`[leaflet] accuracy = {
+/// force_rel, length_mm }`, `degree`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AccuracyTarget {
+    /// Degree of the rods. Default [`CONVERGED_DEFAULT_DEGREE`].
+    pub degree: usize,
+    /// Largest chordal force error relative to the peak chordal force.
+    /// Default [`DEFAULT_FORCE_REL`].
+    pub force_rel: Real,
+    /// Largest coaptation and prolapse error, mm. Default
+    /// [`DEFAULT_LENGTH_MM`].
+    pub length_mm: Real,
+}
+
+impl Default for AccuracyTarget {
+    fn default() -> Self {
+        Self { degree: CONVERGED_DEFAULT_DEGREE, force_rel: DEFAULT_FORCE_REL, length_mm: DEFAULT_LENGTH_MM }
+    }
+}
+
+/// Default chordal force target of a converged case: 1 % of the peak force.
+pub const DEFAULT_FORCE_REL: Real = 0.01;
+/// Default coaptation and prolapse target of a converged case, mm.
+pub const DEFAULT_LENGTH_MM: Real = 0.2;
+/// Default degree of a converged case's rods (quartic: the coarsest
+/// meshes within the targets in the study of docs/iga.md).
+pub const CONVERGED_DEFAULT_DEGREE: usize = 4;
+/// Elements per link of an unresolved converged case (a library caller
+/// that solves it without `mechanics::accuracy::resolve`).
+pub const CONVERGED_FALLBACK_ELEMENTS_PER_LINK: usize = 2;
+
+/// The discretisation a case's answers were computed at and how far from
+/// converged they are (`accuracy` in every JSON that reports forces or
+/// closure; written by `mechanics::accuracy::resolve`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AccuracyRecord {
+    /// `converged` (the mesh was chosen to meet the target), `fixed` (the
+    /// case fixes its model and mesh).
+    pub mode: &'static str,
+    /// `met`, `not_met` (the finest mesh within the limits misses the
+    /// target), `estimated` (a fixed model's estimate), `not_estimated`
+    /// (with `reason`).
+    pub status: &'static str,
+    /// Why there is no estimate, or why the target is not met.
+    pub reason: Option<String>,
+    /// The target (converged cases).
+    pub target: Option<AccuracyTarget>,
+    /// The discretisation used, e.g. `iga p=4, 20/16 elements`.
+    pub label: String,
+    /// The meshes solved to choose and estimate it, coarse to fine.
+    pub meshes: Vec<String>,
+    /// The estimated error of the answers at the mesh used.
+    pub estimate: Option<ErrorEstimate>,
+}
+
+/// An estimated discretisation error (Richardson's, from the mesh used and
+/// finer ones).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ErrorEstimate {
+    /// Largest chordal force error over the peak chordal force.
+    pub force_rel: Real,
+    /// Coaptation error, mm (absolute).
+    pub coaptation_mm: Real,
+    /// Prolapse error, mm (absolute).
+    pub prolapse_mm: Real,
+    /// The convergence order used (observed when three meshes gave one).
+    pub order: Real,
+    /// Whether the order was observed (three meshes) or assumed.
+    pub observed: bool,
 }
 
 /// The discretisation of an isogeometric leaflet pair.
@@ -366,8 +455,11 @@ pub struct Case {
     pub slice: Slice,
     /// AL and PL, in that order.
     pub leaflets: [Leaflet; 2],
-    /// `leaflet.model` (default: the link chain).
+    /// `leaflet.model` (default: converged rods).
     pub leaflet_model: LeafletModel,
+    /// The discretisation the answers are computed at and its estimated
+    /// error, once `mechanics::accuracy::resolve` has run (None before).
+    pub accuracy: Option<AccuracyRecord>,
     /// Papillary tips, sorted by name.
     pub papillary: Vec<Papillary>,
     /// Chordae in file order.

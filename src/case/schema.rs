@@ -57,10 +57,20 @@ pub(crate) struct RawLeaflet {
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LeafletModelName {
-    /// The paper's chain of links with bending springs (the default).
+    /// Isogeometric rods meshed to meet `accuracy` (the default).
+    Converged,
+    /// The paper's chain of links with bending springs.
     Links,
-    /// Isogeometric Kirchhoff rods on NURBS curves.
+    /// Isogeometric Kirchhoff rods on NURBS curves, on the case's mesh.
     Iga,
+}
+
+/// `leaflet.accuracy`.
+#[derive(Debug, Deserialize, Clone, Copy, Default)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawAccuracy {
+    pub(crate) force_rel: Option<f64>,
+    pub(crate) length_mm: Option<f64>,
 }
 
 /// The `[leaflet]` table: the two leaflets (`[leaflet.AL]`, `[leaflet.PL]`;
@@ -73,6 +83,7 @@ pub(crate) struct RawLeaflets {
     pub(crate) model: Option<LeafletModelName>,
     pub(crate) degree: Option<i64>,
     pub(crate) elements: Option<i64>,
+    pub(crate) accuracy: Option<RawAccuracy>,
 }
 
 impl<'de> Deserialize<'de> for RawLeaflets {
@@ -81,7 +92,7 @@ impl<'de> Deserialize<'de> for RawLeaflets {
         impl<'de> serde::de::Visitor<'de> for V {
             type Value = RawLeaflets;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("the leaflets [leaflet.AL] and [leaflet.PL], and optionally model, degree, elements")
+                f.write_str("the leaflets [leaflet.AL] and [leaflet.PL], and optionally model, degree, elements, accuracy")
             }
             fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<RawLeaflets, A::Error> {
                 let mut out = RawLeaflets::default();
@@ -90,6 +101,7 @@ impl<'de> Deserialize<'de> for RawLeaflets {
                         "model" => out.model = Some(map.next_value()?),
                         "degree" => out.degree = Some(map.next_value()?),
                         "elements" => out.elements = Some(map.next_value()?),
+                        "accuracy" => out.accuracy = Some(map.next_value()?),
                         _ => {
                             let l: RawLeaflet = map.next_value()?;
                             out.sides.insert(key, l);

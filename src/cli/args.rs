@@ -256,7 +256,7 @@ impl McArgs {
 }
 
 /// `--mode`: the simulation mode.
-#[derive(Clone, Copy, Debug, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum ModeArg {
     /// Hinges and papillary tips prescribed; leaflets loaded by the pressure.
     Mechanical,

@@ -22,6 +22,23 @@ pub fn load(path: &Path) -> Result<Case> {
     }
 }
 
+/// Loads a case and resolves its leaflet discretisation
+/// (`mechanics::accuracy::resolve`): a converged case on the mesh that meets
+/// its accuracy target. A target that cannot be met within the case limits
+/// is a negative result (exit 1) naming the estimate reached.
+pub fn load_resolved(path: &Path) -> Result<Case> {
+    let c = load(path)?;
+    resolve(c)
+}
+
+/// Resolves the leaflet discretisation of a loaded case ([`load_resolved`]).
+pub fn resolve(c: Case) -> Result<Case> {
+    match chordplan::mechanics::accuracy::resolve(&c) {
+        Ok(r) => Ok(r),
+        Err(s) => Err(anyhow::anyhow!("{}: {}", c.source.display(), s.message)),
+    }
+}
+
 /// Reads a layouts file of `compare`: unreadable (3) apart from invalid (2).
 pub fn load_layouts(path: &Path, c: &Case) -> Result<Vec<chordplan::planner::compare::NamedLayout>> {
     let text = match limits::read_input(path, "layouts file", limits::MAX_LAYOUTS_BYTES) {

@@ -32,7 +32,7 @@ use chordplan::report::text::check::check_text;
 use chordplan::report::{finite, json, svg, table};
 use circulation::{run_circulation, run_sweep};
 use clap::{CommandFactory, Parser};
-use input::{load, load_layouts};
+use input::{load, load_layouts, load_resolved};
 use motion::run_motion;
 use output::{
     EXIT_INPUT, EXIT_INVALID, EXIT_NEGATIVE, EXIT_OUTPUT, Fail, Out, QUIET, check_outputs, emit, make_dir, note, quiet,
@@ -84,7 +84,7 @@ pub fn main() -> ExitCode {
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Check { case, json: out } => {
-            let c = load(&case)?;
+            let c = load_resolved(&case)?;
             let to_stdout = check_outputs(&[out.as_deref().map(|p| Out::File("--json", p))], &[&case])?;
             let est = chordplan::mechanics::discretisation::estimate(&c);
             let mut doc = json::check_json(&c);
@@ -105,7 +105,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Simulate { case, mode, json: out, svg, cycle, dt_ms, every, csv, risk, mc, vtk, node_labels } => {
-            let mut c = load(&case)?;
+            let mut c = if mode == ModeArg::Kinematic { load(&case)? } else { load_resolved(&case)? };
             mc.apply(&mut c)?;
             let mode = match mode {
                 ModeArg::Kinematic => Mode::Kinematic,
@@ -150,14 +150,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             report_outcome(&c, &o, out.as_deref(), svg.as_deref(), &view)
         }
         Command::Plan { case, json: out, svg, threads, top, cycle, mc } => {
-            let mut c = load(&case)?;
+            let mut c = load_resolved(&case)?;
             mc.apply(&mut c)?;
             let outs = [out.as_deref().map(|p| Out::File("--json", p)), svg.as_deref().map(|p| Out::File("--svg", p))];
             let to_stdout = check_outputs(&outs, &[&case])?;
             run_plan(&c, out.as_deref(), svg.as_deref(), threads, top, cycle, to_stdout)
         }
         Command::Compare { case, layouts, json: out, threads, risk, mc } => {
-            let mut c = load(&case)?;
+            let mut c = load_resolved(&case)?;
             mc.apply(&mut c)?;
             let l = load_layouts(&layouts, &c)?;
             let to_stdout = check_outputs(&[out.as_deref().map(|p| Out::File("--json", p))], &[&case, &layouts])?;
@@ -195,7 +195,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         }
         Command::New(args) => new_case::run_new(&args),
         Command::Report { case, out, threads, mc } => {
-            let mut c = load(&case)?;
+            let mut c = load_resolved(&case)?;
             mc.apply(&mut c)?;
             run_report(&c, out, threads, &case)
         }

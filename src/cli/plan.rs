@@ -70,6 +70,9 @@ pub fn run_plan(
     }
     if !to_stdout && !quiet() {
         say(&table::plan_table(c, &res))?;
+        if let Some(line) = table::accuracy_line(c) {
+            say(&format!("{line}\n"))?;
+        }
     }
     let qualifies = res.plans.first().is_some_and(|p| p.qualifies);
     Ok(if qualifies { ExitCode::SUCCESS } else { ExitCode::from(EXIT_NEGATIVE) })
@@ -114,6 +117,9 @@ pub fn run_compare(
     }
     if !to_stdout && !quiet() {
         say(&table::compare_table(c, &res, elapsed, risk))?;
+        if let Some(line) = table::accuracy_line(c) {
+            say(&format!("{line}\n"))?;
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

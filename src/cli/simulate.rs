@@ -105,6 +105,9 @@ pub fn report_outcome(
         && let (Some(f), Some(s)) = (o.frames.first(), o.summary.as_ref())
     {
         say(&table::simulate_table(&c.name, o.net.mode.as_str(), &o.report, f, s))?;
+        if let Some(line) = table::accuracy_line(c) {
+            say(&format!("{line}\n"))?;
+        }
         say(&risk_text)?;
     }
     Ok(ExitCode::SUCCESS)
@@ -210,6 +213,9 @@ pub fn run_cycle(
     }
     if !to_stdout && !quiet() {
         say(&cycle_text(c, &doc))?;
+        if let Some(line) = table::accuracy_line(c) {
+            say(&format!("{line}\n"))?;
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

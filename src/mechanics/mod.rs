@@ -36,9 +36,12 @@
 //! - `status.rs`: the status every solve reports.
 //! - `cycle.rs`: one cardiac cycle with viscoelastic chordae and ruptures.
 //! - `discretisation.rs`: the discretisation error of a case's leaflets.
+//! - `accuracy.rs`: the converged default: the mesh that meets a case's
+//!   accuracy target, and the estimate every answer carries.
 //! - `simulate.rs`: one static simulation as the command line runs it.
 //! - `simulator.rs`: the front door.
 
+pub mod accuracy;
 pub mod assembly;
 pub mod chorda;
 pub mod coaptation;

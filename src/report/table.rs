@@ -4,6 +4,33 @@ use crate::mechanics::SolveReport;
 use crate::mechanics::results::{Frame, Summary};
 use std::fmt::Write;
 
+/// The line that says at which leaflet discretisation a case's numbers
+/// were computed and how far from converged they are (its
+/// `mechanics::accuracy` record); None before the case was resolved.
+pub fn accuracy_line(case: &crate::case::Case) -> Option<String> {
+    let r = case.accuracy.as_ref()?;
+    let est = match &r.estimate {
+        Some(e) => format!(
+            "estimated error {:.2} % of the peak force, coaptation {:.3} mm, prolapse {:.3} mm{}",
+            100.0 * e.force_rel,
+            e.coaptation_mm,
+            e.prolapse_mm,
+            if e.observed { format!(" (observed order {:.1})", e.order) } else { String::new() }
+        ),
+        None => format!("no estimate: {}", r.reason.as_deref().unwrap_or("-")),
+    };
+    Some(match (&r.target, r.mode) {
+        (Some(t), "converged") => format!(
+            "leaflets: {}, converged to chordal forces within {} % of the peak and lengths within {} mm ({}); {est}",
+            r.label,
+            100.0 * t.force_rel,
+            t.length_mm,
+            r.status.replace('_', " ")
+        ),
+        _ => format!("leaflets: {} (fixed by the case); {est}", r.label),
+    })
+}
+
 /// The per-chorda table of one frame, with a header line.
 pub fn simulate_table(case: &str, mode: &str, rep: &SolveReport, frame: &Frame, summary: &Summary) -> String {
     let mut s = String::new();

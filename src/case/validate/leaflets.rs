@@ -9,13 +9,13 @@ use crate::case::limits;
 use crate::case::model::*;
 use crate::case::schema::*;
 use crate::case::spans::FieldPath;
-use crate::geometry::leaflet::{iga_reference, leaflet_nodes};
+use crate::geometry::leaflet::{iga_reference, leaflet_nodes, station_fractions};
 use crate::iga::rod::Rod;
 
 /// `[leaflet.AL]` and `[leaflet.PL]`: unknown keys refused, both required;
 /// the leaflets that built, in side order.
 pub(super) fn build_leaflets(raw: &RawLeaflets, lp: &FieldPath, ctx: &mut Ctx) -> Vec<Leaflet> {
-    let iga = raw.model == Some(LeafletModelName::Iga);
+    let iga = raw.model != Some(LeafletModelName::Links);
     for k in raw.sides.keys() {
         if k != "AL" && k != "PL" {
             let hint =
@@ -49,8 +49,52 @@ pub(super) fn build_leaflet_model(
     lp: &FieldPath,
     ctx: &mut Ctx,
 ) -> LeafletModel {
-    let iga = raw.model == Some(LeafletModelName::Iga);
+    let model = raw.model.unwrap_or(LeafletModelName::Converged);
+    let iga = model == LeafletModelName::Iga;
     let not_iga = |what: &str| format!("`{what}` sets the isogeometric mesh: it needs leaflet.model = \"iga\"");
+    if raw.accuracy.is_some() && model != LeafletModelName::Converged {
+        ctx.err(
+            &lp.key("accuracy"),
+            "`accuracy` sets the target of the converged rods: it needs leaflet.model = \"converged\" (the default)",
+        );
+    }
+    if model == LeafletModelName::Converged {
+        if raw.elements.is_some() {
+            ctx.err(&lp.key("elements"), not_iga("elements"));
+        }
+        for side in Side::BOTH {
+            if raw.sides.get(side.as_str()).is_some_and(|l| l.elements.is_some()) {
+                ctx.err(&lp.key(side.as_str()).key("elements"), not_iga("elements"));
+            }
+        }
+        let degree = raw.degree.unwrap_or(CONVERGED_DEFAULT_DEGREE as i64);
+        if !(2..=IGA_MAX_DEGREE as i64).contains(&degree) {
+            ctx.err(
+                &lp.key("degree"),
+                format!(
+                    "{degree} is out of range: expected a degree from 2 to {IGA_MAX_DEGREE} (a Kirchhoff rod needs C1 curves)"
+                ),
+            );
+        }
+        let acc = raw.accuracy.unwrap_or_default();
+        let ap = lp.key("accuracy");
+        let force_rel = acc.force_rel.unwrap_or(DEFAULT_FORCE_REL);
+        ctx.range(&ap.key("force_rel"), force_rel, 1e-6, 0.5, false, "");
+        let length_mm = acc.length_mm.unwrap_or(DEFAULT_LENGTH_MM);
+        ctx.range(&ap.key("length_mm"), length_mm, 1e-4, 5.0, false, "mm");
+        let degree = degree.clamp(2, IGA_MAX_DEGREE as i64) as usize;
+        for (side, l) in Side::BOTH.iter().zip(leaflets) {
+            let built = iga_reference(&l.points_mm, &l.stations, degree, l.links)
+                .and_then(|(c, _)| Rod::leaflet(c, l.modulus_mpa, l.thickness_mm, 1.0));
+            if let Err(e) = built {
+                ctx.err(
+                    &lp.key(side.as_str()).key("points_mm"),
+                    format!("no isogeometric leaflet from these points: {e}"),
+                );
+            }
+        }
+        return LeafletModel::Converged(AccuracyTarget { degree, force_rel, length_mm });
+    }
     if !iga {
         if raw.degree.is_some() {
             ctx.err(&lp.key("degree"), not_iga("degree"));
@@ -96,8 +140,8 @@ pub(super) fn build_leaflet_model(
     // The rods must be buildable from the points (they are, for distinct
     // points; a failure here is reported rather than met in the solver).
     for (side, l) in Side::BOTH.iter().zip(leaflets) {
-        let built = iga_reference(&l.points_mm, degree, elements[*side as usize])
-            .and_then(|c| Rod::leaflet(c, l.modulus_mpa, l.thickness_mm, 1.0));
+        let built = iga_reference(&l.points_mm, &l.stations, degree, elements[*side as usize])
+            .and_then(|(c, _)| Rod::leaflet(c, l.modulus_mpa, l.thickness_mm, 1.0));
         if let Err(e) = built {
             ctx.err(&lp.key(side.as_str()).key("points_mm"), format!("no isogeometric leaflet from these points: {e}"));
         }
@@ -141,8 +185,9 @@ pub(super) fn build_leaflet(side: Side, l: &RawLeaflet, iga: bool, p: &FieldPath
         return None;
     }
     let links = links as usize;
-    // The isogeometric leaflet names its stations on the fitted curve,
-    // also when the points are exactly the link chain's nodes.
+    // The same stations for every leaflet model (the given points when
+    // they are exactly the nodes).
+    let stations = station_fractions(&pts, links);
     let nodes = leaflet_nodes(&pts, links, iga);
     if nodes.iter().any(|n| !n.x.is_finite() || !n.y.is_finite())
         || nodes.windows(2).any(|w| (w[1] - w[0]).norm() < 1e-6)
@@ -150,7 +195,7 @@ pub(super) fn build_leaflet(side: Side, l: &RawLeaflet, iga: bool, p: &FieldPath
         ctx.err(&pp, "the points do not give a chain of non-zero links");
         return None;
     }
-    Some(Leaflet { side, points_mm: pts, links, thickness_mm, modulus_mpa, nodes })
+    Some(Leaflet { side, points_mm: pts, links, thickness_mm, modulus_mpa, nodes, stations })
 }
 
 /// Refuses leaflets that cross in the starting geometry: a link of one

@@ -176,6 +176,7 @@ fn build(raw: &RawCase, file: &Path, ctx: &mut Ctx) -> Option<Case> {
         slice,
         leaflets,
         leaflet_model,
+        accuracy: None,
         papillary,
         chordae: Vec::new(),
         pressure: Pressure {

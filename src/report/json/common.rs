@@ -33,3 +33,71 @@ pub fn defined(v: Real) -> Option<Real> {
 pub fn loaded_cv(peak_force_n: Real, cv: Real) -> Option<Real> {
     (peak_force_n > crate::mechanics::results::LOADED_N).then_some(cv).and_then(defined)
 }
+
+/// The `accuracy` entry of every document that reports forces or closure:
+/// the leaflet discretisation the numbers were computed at and its
+/// estimated error (`mechanics::accuracy`).
+#[derive(Serialize)]
+pub struct AccuracyJson {
+    /// `converged` (chosen to meet `target`) or `fixed` (the case's own).
+    pub mode: String,
+    /// `met`, `not_met`, `estimated` or `not_estimated`.
+    pub status: String,
+    /// Why there is no estimate or the target is not met.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The discretisation, e.g. `iga p=4, 20/16 elements`.
+    pub discretisation: String,
+    /// The target of a converged case: `force_rel` (of the peak force),
+    /// `length_mm` (coaptation and prolapse).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub target: Option<AccuracyTargetJson>,
+    /// The meshes solved to choose and estimate it.
+    pub meshes: Vec<String>,
+    /// The estimated error at the discretisation used (null without one).
+    pub estimate: Option<ErrorEstimateJson>,
+}
+
+/// An accuracy target.
+#[derive(Serialize)]
+pub struct AccuracyTargetJson {
+    /// Chordal forces, relative to the peak chordal force.
+    pub force_rel: Real,
+    /// Coaptation and prolapse, mm.
+    pub length_mm: Real,
+}
+
+/// An estimated discretisation error.
+#[derive(Serialize)]
+pub struct ErrorEstimateJson {
+    /// Largest chordal force error over the peak chordal force.
+    pub force_rel: Real,
+    /// Coaptation error, mm.
+    pub coaptation_mm: Real,
+    /// Prolapse error, mm.
+    pub prolapse_mm: Real,
+    /// Convergence order used.
+    pub order: Real,
+    /// Whether it was observed from three meshes (else assumed).
+    pub order_observed: bool,
+}
+
+/// The `accuracy` entry of `case` (None before `mechanics::accuracy::resolve`).
+pub fn accuracy_json(case: &crate::case::Case) -> Option<AccuracyJson> {
+    let r = case.accuracy.as_ref()?;
+    Some(AccuracyJson {
+        mode: r.mode.to_string(),
+        status: r.status.to_string(),
+        reason: r.reason.clone(),
+        discretisation: r.label.clone(),
+        target: r.target.map(|t| AccuracyTargetJson { force_rel: t.force_rel, length_mm: t.length_mm }),
+        meshes: r.meshes.clone(),
+        estimate: r.estimate.map(|e| ErrorEstimateJson {
+            force_rel: e.force_rel,
+            coaptation_mm: e.coaptation_mm,
+            prolapse_mm: e.prolapse_mm,
+            order: e.order,
+            order_observed: e.observed,
+        }),
+    })
+}

@@ -44,6 +44,10 @@ pub struct CompareLayoutJson {
 /// The `compare` document.
 #[derive(Serialize)]
 pub struct CompareJson {
+    /// Extension: the leaflet discretisation the numbers were computed at
+    /// and its estimated error (absent when not resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<super::common::AccuracyJson>,
     /// Case name.
     pub case: String,
     /// Wall time, s.
@@ -56,6 +60,7 @@ pub struct CompareJson {
 pub fn compare_json(case: &Case, res: &[crate::planner::compare::Compared], elapsed_s: Real) -> CompareJson {
     let num = |ok: bool, v: Real| ok.then_some(v);
     CompareJson {
+        accuracy: super::common::accuracy_json(case),
         case: case.name.clone(),
         elapsed_s,
         layouts: res

@@ -54,6 +54,10 @@ pub struct CycleSummaryJson {
 /// The `simulate --cycle` document.
 #[derive(Serialize)]
 pub struct CycleJson {
+    /// Extension: the leaflet discretisation the numbers were computed at
+    /// and its estimated error (absent when not resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<super::common::AccuracyJson>,
     /// Case name.
     pub case: String,
     /// mechanical or kinematic.
@@ -129,6 +133,7 @@ pub fn cycle_summary(res: &crate::mechanics::cycle::CycleResult) -> Option<Cycle
 pub fn cycle_json(case: &Case, res: &crate::mechanics::cycle::CycleResult, dt_s: Real, every: usize) -> CycleJson {
     let ok = res.report.status.is_converged();
     CycleJson {
+        accuracy: super::common::accuracy_json(case),
         case: case.name.clone(),
         mode: res.net.mode.as_str().to_string(),
         status: res.report.status.as_str().to_string(),

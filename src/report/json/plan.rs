@@ -93,6 +93,10 @@ pub struct PlanJson {
 /// The `plan` document.
 #[derive(Serialize)]
 pub struct PlanDocJson {
+    /// Extension: the leaflet discretisation the numbers were computed at
+    /// and its estimated error (absent when not resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<super::common::AccuracyJson>,
     /// Case name.
     pub case: String,
     /// Extension: the objective ranked by.
@@ -212,6 +216,7 @@ pub fn plan_json(case: &Case, r: &crate::planner::Ranked) -> PlanJson {
 pub fn plan_doc(case: &Case, res: &crate::planner::PlanResult) -> PlanDocJson {
     let objective = case.plan.as_ref().map(|p| p.objective).unwrap_or_default();
     PlanDocJson {
+        accuracy: super::common::accuracy_json(case),
         case: case.name.clone(),
         objective: serde_json::to_value(objective)
             .ok()

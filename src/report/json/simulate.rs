@@ -32,6 +32,10 @@ pub struct SummaryJson {
 /// The `simulate` document.
 #[derive(Serialize)]
 pub struct SimulateJson {
+    /// Extension: the leaflet discretisation the numbers were computed at
+    /// and its estimated error (absent when not resolved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accuracy: Option<super::common::AccuracyJson>,
     /// Case name.
     pub case: String,
     /// mechanical or kinematic.
@@ -83,6 +87,7 @@ pub fn simulate_json(
 ) -> SimulateJson {
     let ok = report.status.is_converged();
     SimulateJson {
+        accuracy: super::common::accuracy_json(case),
         case: case.name.clone(),
         mode: net.mode.as_str().to_string(),
         status: report.status.as_str().to_string(),
