@@ -46,20 +46,32 @@ fn layout(base: &Network, path: &BasePath, start: &[Vec2], attach: &str, lengths
 }
 
 fn bench(c: &mut Criterion) {
-    let case = load("intact.toml");
-    let net = Network::build(&case, Mode::Mechanical);
-    let dp = case.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
-    let mut ws = Workspace::new(&net);
-    let mut x: Vec<Vec2> = net.ref_pos.clone();
-    let rep = mechanical::solve_from_rest(&net, &mut x, dp, &mut ws);
-    assert!(rep.status.is_converged(), "{rep:?}");
-    c.bench_function("mechanical_peak_from_rest_intact", |b| {
-        b.iter(|| {
-            x.copy_from_slice(&net.ref_pos);
-            let r = mechanical::solve_from_rest(black_box(&net), &mut x, dp, &mut ws);
-            black_box(r.residual_n)
-        })
-    });
+    // Solve from rest of the reference valve: the converged default (the
+    // mesh `mechanics::accuracy::resolve` chooses) and the 10/8 link chain.
+    let loaded = load("intact.toml");
+    let dp = loaded.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
+    for (model, case) in [
+        ("converged", chordplan::mechanics::accuracy::resolve(&loaded).unwrap()),
+        ("links", chordplan::mechanics::discretisation::with_links(&loaded, 1)),
+    ] {
+        let net = Network::build(&case, Mode::Mechanical);
+        let mut ws = Workspace::new(&net);
+        let mut x: Vec<Vec2> = net.ref_pos.clone();
+        let rep = mechanical::solve_from_rest(&net, &mut x, dp, &mut ws);
+        assert!(rep.status.is_converged(), "{rep:?}");
+        let name = if model == "links" {
+            "mechanical_peak_from_rest_intact".to_string()
+        } else {
+            format!("mechanical_peak_from_rest_intact_{model}")
+        };
+        c.bench_function(&name, |b| {
+            b.iter(|| {
+                x.copy_from_slice(&net.ref_pos);
+                let r = mechanical::solve_from_rest(black_box(&net), &mut x, dp, &mut ws);
+                black_box(r.residual_n)
+            })
+        });
+    }
 
     // Warm re-solve: the four-neochordae repair, one neochord 0.5 mm longer.
     let case = load("neochordae-four.toml");
