@@ -13,8 +13,15 @@
 //! at the free end N = F, m = 0. These follow from the rod's energy
 //! EA/2 (λ - 1)² + EI/2 (θ' - κ0)² by variation (the Euler-Lagrange
 //! equations of `rod::kernel`).
+//!
+//! [`leaflet`] extends the shooting to the valve's leaflets: the rod on the
+//! fitted leaflet curve with a free hinge, the follower pressure and
+//! chordae at interior stations, the continuum reference of the rod study
+//! (docs/rod-study.md).
 
 use crate::{Real, Vec2};
+
+pub mod leaflet;
 
 /// Carlson's R_F(x, y, z) by duplication, relative error ~1e-16.
 pub fn carlson_rf(x: Real, y: Real, z: Real) -> Real {

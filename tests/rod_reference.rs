@@ -1,0 +1,110 @@
+//! The independent continuum reference of the isogeometric leaflets
+//! (`chordplan::iga::elastica::leaflet`, docs/rod-study.md): its own
+//! consistency (halving the RK4 step, the rest shape without load) and its
+//! agreement with chordplan's cubic rods where both converge fast (chordae
+//! only at the free edges). The interior-chorda rates are the study's
+//! (`cargo run --release --example rod_interior_chordae`), not asserted
+//! here.
+
+use chordplan::Vec2;
+use chordplan::case::Side;
+use chordplan::geometry::leaflet::stations_on_fit;
+use chordplan::iga::elastica::leaflet::{
+    LeafletRod, StudyCase, max_relative_difference, solve_case, stations_at_points, stations_equal_arc,
+};
+use chordplan::mechanics::{Mode, Simulator};
+
+const STEPS: usize = 20_000;
+
+#[test]
+fn halving_the_rk4_step_changes_the_chordal_forces_by_less_than_1e_10() {
+    for sc in [StudyCase::FreeEdge, StudyCase::SeveralInterior] {
+        let case = sc.case(None).unwrap();
+        let r = solve_case(&case, stations_equal_arc, STEPS).unwrap();
+        let fine = r.resolve(2 * STEPS).unwrap();
+        let d = max_relative_difference(&r.chorda_forces, &fine.chorda_forces);
+        assert!(d < 1e-10, "{}: halving the step changes the forces by {d:e}", sc.name());
+        for s in r.solutions.iter().chain(&fine.solutions) {
+            assert!(s.residual < 1e-11, "{}: Newton residual {:e}", sc.name(), s.residual);
+        }
+        assert!(
+            r.chorda_forces.iter().all(|&f| f > 0.05),
+            "{}: a chorda is (nearly) slack: {:?}",
+            sc.name(),
+            r.chorda_forces
+        );
+    }
+}
+
+#[test]
+fn without_load_the_reference_is_the_rest_shape() {
+    // The curved leaflet: the rest curvature matters.
+    let mut case = StudyCase::NormalOnCurved.case(None).unwrap();
+    for side in Side::BOTH {
+        let rod = LeafletRod::from_case(&case, side, stations_equal_arc).unwrap();
+        let shot = rod.shoot(0.0, 0.0, Vec2::zeros(), STEPS);
+        assert!(shot.edge_force.norm() < 1e-10 && shot.edge_moment.abs() < 1e-10, "{shot:?}");
+        let nodes = stations_on_fit(&case.leaflet(side).points_mm, case.leaflet(side).links);
+        for (k, (a, b)) in shot.stations.iter().zip(&nodes).enumerate() {
+            assert!((a - b).norm() < 1e-9, "{} station {k}: {a:?} against the fit's {b:?}", side.as_str());
+            let c = rod.curve.point_at_arc(rod.stations[k]);
+            assert!((a - c).norm() < 1e-10, "{} station {k}: {a:?} against {c:?}", side.as_str());
+        }
+        // Every recorded point of the unloaded curve lies on the fitted one.
+        let n = shot.curve.len();
+        for (i, p) in shot.curve.iter().enumerate() {
+            let guess = rod.curve.parameter_at(rod.curve.length() * i as f64 / (n - 1) as f64);
+            let on = rod.curve.point(rod.curve.closest_parameter(*p, guess));
+            assert!((on - p).norm() < 1e-10, "{p:?} is {:e} mm off the fitted curve", (on - p).norm());
+        }
+        // With exactly links + 1 points the alternative stations are the
+        // points (here 4 points and 5 links: today's stations).
+        assert_eq!(stations_at_points(case.leaflet(side), &rod.curve), rod.stations);
+    }
+    // The whole solve at zero pressure: the rest state, no force.
+    case.pressure.peak_mmhg = 0.0;
+    let r = solve_case(&case, stations_equal_arc, STEPS).unwrap();
+    assert!(r.chorda_forces.iter().all(|f| f.abs() < 1e-9), "{:?}", r.chorda_forces);
+    for s in &r.solutions {
+        assert!(s.shot.hinge_rotation.abs() < 1e-12 && s.shot.hinge_force.norm() < 1e-9, "{:?}", s.shot);
+    }
+}
+
+#[test]
+fn cubic_rods_on_80_elements_agree_with_the_reference_with_free_edge_chordae() {
+    let sc = StudyCase::FreeEdge;
+    let r = solve_case(&sc.case(None).unwrap(), stations_equal_arc, STEPS).unwrap();
+    // No contact in the reference: the leaflets must stay far apart.
+    assert!(r.min_leaflet_distance > 5.0, "leaflets {:.2} mm apart", r.min_leaflet_distance);
+    let case = sc.case(Some((3, 80))).unwrap();
+    let mut sim = Simulator::build(&case, Mode::Mechanical);
+    let rep = sim.solve_from_rest();
+    assert!(rep.status.is_converged(), "{rep:?}");
+    let f = sim.segment_forces();
+    let forces: Vec<f64> = sim.network().chordae.iter().take(case.chordae.len()).map(|c| c.force(&f)).collect();
+    let d = max_relative_difference(&forces, &r.chorda_forces);
+    assert!(d < 1e-6, "cubic, 80 elements: {forces:?} against the reference {:?} ({d:e})", r.chorda_forces);
+}
+
+#[test]
+fn a_chorda_stretched_at_rest_is_followed_from_the_stress_free_state() {
+    // The free-edge valve with each chorda 3 % shorter than at rest: the
+    // reference's continuation moves the rest lengths too; the cubic rods
+    // on 80 elements agree as before.
+    let shorten = |mut c: chordplan::case::Case| {
+        for ch in c.chordae.iter_mut() {
+            ch.segments[0].rest_mm *= 0.97;
+        }
+        c
+    };
+    let sc = StudyCase::FreeEdge;
+    let r = solve_case(&shorten(sc.case(None).unwrap()), stations_equal_arc, STEPS).unwrap();
+    let case = shorten(sc.case(Some((3, 80))).unwrap());
+    let mut sim = Simulator::build(&case, Mode::Mechanical);
+    let rep = sim.solve_from_rest();
+    assert!(rep.status.is_converged(), "{rep:?}");
+    let f = sim.segment_forces();
+    let forces: Vec<f64> = sim.network().chordae.iter().take(case.chordae.len()).map(|c| c.force(&f)).collect();
+    let d = max_relative_difference(&forces, &r.chorda_forces);
+    assert!(d < 1e-6, "cubic, 80 elements: {forces:?} against the reference {:?} ({d:e})", r.chorda_forces);
+}
