@@ -275,11 +275,36 @@ fn check_reports_the_discretisation_estimate() {
     assert_eq!(d["status"], "estimated");
     assert_eq!(d["chordae"].as_array().unwrap().len(), 9);
     assert!(d["max_rel_force_error"].as_f64().unwrap() < 0.01);
+    assert!(text.contains("observed order: forces "), "{text}");
+    assert!(text.contains("; reliability "), "{text}");
+    // Three meshes: 160/128 is within the element limit.
+    assert_eq!(d["meshes"][2], "iga p=3, 160/128 elements");
+    assert!(d["chordae"][0]["refined_twice_force_n"].is_number(), "{d}");
     // The link chain's case: its estimate says it is far less accurate.
     let (_, l) = json_of(&["check", problems().join("intact.toml").to_str().unwrap(), "--json", "-"]);
     assert_eq!(l["leaflet_model"]["model"], "links");
-    assert_eq!(l["discretisation"]["fine"], "links 20/16");
-    assert!(l["discretisation"]["max_rel_force_error"].as_f64().unwrap() > 0.02);
+    let d = &l["discretisation"];
+    assert_eq!(d["fine"], "links 20/16");
+    assert!(d["max_rel_force_error"].as_f64().unwrap() > 0.02);
+    // The new fields (the old ones above stay): three meshes, the orders
+    // observed per group and used, the reliability and the h/4 answer.
+    assert_eq!(d["meshes"], serde_json::json!(["links 10/8", "links 20/16", "links 40/32"]));
+    assert_eq!(d["assumed_order"], 2.0);
+    for g in ["forces", "coaptation", "prolapse"] {
+        let o = d["observed_order"][g].as_f64().unwrap_or_else(|| panic!("{g}: {d}"));
+        assert!(o.is_finite());
+        assert!(d["order_used"][g].as_f64().unwrap() >= 0.5, "{d}");
+        assert!(d["reliability"]["groups"][g].is_string(), "{d}");
+    }
+    assert_eq!(d["order"], d["order_used"]["forces"]);
+    let verdicts = ["converged", "asymptotic", "two_meshes", "pre_asymptotic", "not_monotone"];
+    assert!(verdicts.contains(&d["reliability"]["verdict"].as_str().unwrap()), "{d}");
+    assert!(!d["reliability"]["reason"].as_str().unwrap().is_empty());
+    // The paper's 10/8 links: coaptation oscillates (4.5, 1.4, 1.7 mm).
+    assert_eq!(d["reliability"]["groups"]["coaptation"], "not_monotone", "{d}");
+    assert!(d["coaptation_refined_twice_mm"].is_number() && d["prolapse_refined_twice_mm"].is_number());
+    assert_eq!(d["chordae"].as_array().unwrap().len(), 9);
+    assert!(d["chordae"].as_array().unwrap().iter().all(|c| c["refined_twice_force_n"].is_number()));
     // The estimate of a coarse isogeometric mesh against its true error.
     let c = with_iga(&case::load(&case).unwrap(), IgaMesh { degree: 3, elements: [20, 16] });
     let est = discretisation::estimate(&c).unwrap();
@@ -312,6 +337,38 @@ fn check_does_not_refine_past_the_element_limit() {
     assert_eq!(d["status"], "not_available", "{d}");
     assert!(d["reason"].as_str().unwrap().contains("200-element limit"), "{d}");
     assert!(d.get("max_rel_force_error").is_none());
+    assert!(d.get("reliability").is_none() && d["observed_order"]["forces"].is_null(), "{d}");
+    assert_eq!(d["meshes"], serde_json::json!([]));
+}
+
+/// A case refinable once but not twice within the element limit (60
+/// elements: 120, and 240 over 200) gets the two-mesh estimate with the
+/// assumed order, says so, and why.
+#[test]
+fn check_falls_back_to_two_meshes_at_the_element_limit() {
+    let dir = scratch("iga_check_two");
+    let text = std::fs::read_to_string(problems().join("intact-iga.toml")).unwrap();
+    let big: String = text
+        .lines()
+        .map(|l| if l.trim_start().starts_with("elements =") { "elements = 60".to_string() } else { l.to_string() })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join("sixty.toml");
+    std::fs::write(&path, big).unwrap();
+    let (code, v) = json_of(&["check", path.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(code, Some(0));
+    let d = &v["discretisation"];
+    assert_eq!(d["status"], "estimated", "{d}");
+    assert_eq!(d["meshes"], serde_json::json!(["iga p=3, 60/60 elements", "iga p=3, 120/120 elements"]));
+    assert_eq!(d["reliability"]["verdict"], "two_meshes", "{d}");
+    let reason = d["reliability"]["reason"].as_str().unwrap();
+    assert!(reason.contains("assumed order 2") && reason.contains("240/240"), "{reason}");
+    assert!(d["observed_order"]["forces"].is_null() && d["order"] == 2.0, "{d}");
+    assert!(d.get("coaptation_refined_twice_mm").is_none());
+    assert!(d["chordae"][0].get("refined_twice_force_n").is_none());
+    let o = run(&["check", path.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("observed order: none from two meshes (assumed 2); reliability two_meshes"), "{text}");
 }
 
 /// The reference valve at the limits of a case (sextic rods on 200

@@ -485,12 +485,13 @@ pub fn discretisation_warning(
         "warning: the leaflets' discretisation ({}) is coarse for this valve: against {} the valve as it is has an \
          estimated coaptation error of {:+.2} mm and chordal force errors up to {:.1} % of the peak force, while the \
          plans are judged against coaptation >= {} mm; plan with finer leaflets (leaflet.model = \"iga\", docs/iga.md) \
-         before trusting a coaptation margin (`chordplan check` shows the estimate)",
+         before trusting a coaptation margin (`chordplan check` shows the estimate, whose reliability is {})",
         e.coarse,
-        e.fine,
+        e.meshes[1..].join(" and "),
         e.coaptation_error_mm,
         100.0 * e.max_rel_force_error,
-        p.coaptation_min_mm
+        p.coaptation_min_mm,
+        e.reliability.verdict.as_str()
     ))
 }
 
@@ -517,29 +518,63 @@ pub fn discretisation_text(
                 s,
                 "  discretisation error at peak pressure ({} against {}, Richardson with order {}): largest chorda force error {:.2} % of the peak force",
                 e.coarse,
-                e.fine,
-                e.order,
+                e.meshes[1..].join(" and "),
+                order_text(e.order),
                 100.0 * e.max_rel_force_error
             );
-            let _ = writeln!(s, "    {:<16} {:>10} {:>12} {:>10}", "chorda", "force [N]", "refined [N]", "error [N]");
-            for (k, c) in case.chordae.iter().enumerate() {
-                let _ = writeln!(
-                    s,
-                    "    {:<16} {:>10.4} {:>12.4} {:>+10.4}",
-                    c.name, e.at_case.chorda_forces[k], e.refined.chorda_forces[k], e.force_error_n[k]
-                );
+            let _ = writeln!(s, "    {}", reliability_line(e));
+            let twice = e.refined_twice.as_ref();
+            let _ = write!(s, "    {:<16} {:>10} {:>12}", "chorda", "force [N]", "refined [N]");
+            if twice.is_some() {
+                let _ = write!(s, " {:>12}", "twice [N]");
             }
+            let _ = writeln!(s, " {:>10}", "error [N]");
+            for (k, c) in case.chordae.iter().enumerate() {
+                let _ = write!(
+                    s,
+                    "    {:<16} {:>10.4} {:>12.4}",
+                    c.name, e.at_case.chorda_forces[k], e.refined.chorda_forces[k]
+                );
+                if let Some(t) = twice {
+                    let _ = write!(s, " {:>12.4}", t.chorda_forces[k]);
+                }
+                let _ = writeln!(s, " {:>+10.4}", e.force_error_n[k]);
+            }
+            let with_twice = |v: Option<crate::Real>| v.map(|v| format!(", {v:.2}")).unwrap_or_default();
             let _ = writeln!(
                 s,
-                "    coaptation {:.2} mm (refined {:.2}, error {:+.2}), prolapse {:.2} mm (refined {:.2}, error {:+.2})",
+                "    coaptation {:.2} mm (refined {:.2}{}, error {:+.2}), prolapse {:.2} mm (refined {:.2}{}, error {:+.2})",
                 e.at_case.coaptation_mm,
                 e.refined.coaptation_mm,
+                with_twice(twice.map(|t| t.coaptation_mm)),
                 e.coaptation_error_mm,
                 e.at_case.prolapse_mm,
                 e.refined.prolapse_mm,
+                with_twice(twice.map(|t| t.prolapse_mm)),
                 e.prolapse_error_mm
             );
         }
     }
     s
+}
+
+/// An order for the terminal: `2`, `1.07`.
+fn order_text(r: crate::Real) -> String {
+    if r == r.round() { format!("{r}") } else { format!("{r:.2}") }
+}
+
+/// The one line of `check` on the estimate's orders and reliability, e.g.
+/// `observed order: forces 1.07, coaptation 2.10, prolapse 1.95 (assumed 2);
+/// reliability asymptotic: forces differences shrink 2.10x (...)`.
+pub fn reliability_line(e: &crate::mechanics::discretisation::Estimate) -> String {
+    let observed = if e.refined_twice.is_none() {
+        format!("observed order: none from two meshes (assumed {})", order_text(e.assumed_order))
+    } else {
+        let o = e.observed_order.named().map(|(name, r)| match r {
+            Some(r) => format!("{name} {r:.2}"),
+            None => format!("{name} -"),
+        });
+        format!("observed order: {} (assumed {})", o.join(", "), order_text(e.assumed_order))
+    };
+    format!("{observed}; reliability {}: {}", e.reliability.verdict.as_str(), e.reliability.reason)
 }

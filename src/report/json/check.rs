@@ -98,7 +98,7 @@ pub struct CheckJson {
     /// Extension (issue 13): the leaflet model and its mesh.
     pub leaflet_model: CheckLeafletModel,
     /// Extension (issue 13): the discretisation error estimate from two
-    /// refinements (`chordplan check` fills it; absent when not computed).
+    /// or three meshes (`chordplan check` fills it; absent when not computed).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub discretisation: Option<CheckDiscretisation>,
 }
@@ -128,7 +128,8 @@ pub struct CheckDiscretisation {
     pub coarse: String,
     /// The refined one (twice the links or the elements).
     pub fine: String,
-    /// Convergence order r used by Richardson's estimate.
+    /// Convergence order r Richardson's estimate of the chorda forces used
+    /// (`order_used.forces`; the assumed order when not available).
     pub order: Real,
     /// Per chorda: the case's force, the refined force and the estimated
     /// error of the case's force, N.
@@ -144,6 +145,57 @@ pub struct CheckDiscretisation {
     /// The same for prolapse, mm.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prolapse_mm: Option<[Real; 3]>,
+    /// Labels of every solved mesh, the case's first (h, h/2 and, when it
+    /// was solved, h/4); empty when not available.
+    pub meshes: Vec<String>,
+    /// Coaptation at the twice-refined discretisation (h/4), mm (three
+    /// meshes only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub coaptation_refined_twice_mm: Option<Real>,
+    /// Prolapse at the twice-refined discretisation, mm (three meshes only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prolapse_refined_twice_mm: Option<Real>,
+    /// The model's assumed convergence order (used with two meshes).
+    pub assumed_order: Real,
+    /// The order observed from three meshes per group (null with two
+    /// meshes, when not available, or where the group is converged).
+    pub observed_order: CheckGroups<Option<Real>>,
+    /// The order Richardson's estimate used per group (absent when not
+    /// available).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub order_used: Option<CheckGroups<Real>>,
+    /// How far the estimate can be trusted (absent when not available).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reliability: Option<CheckReliability>,
+}
+
+/// One value per quantity group of the estimate.
+#[derive(Serialize)]
+pub struct CheckGroups<T> {
+    /// The chorda forces (one vector, max-norm).
+    pub forces: T,
+    /// Coaptation.
+    pub coaptation: T,
+    /// Prolapse.
+    pub prolapse: T,
+}
+
+impl<T: Clone> From<&crate::mechanics::discretisation::Groups<T>> for CheckGroups<T> {
+    fn from(g: &crate::mechanics::discretisation::Groups<T>) -> Self {
+        CheckGroups { forces: g.forces.clone(), coaptation: g.coaptation.clone(), prolapse: g.prolapse.clone() }
+    }
+}
+
+/// The reliability of the estimate (`mechanics::discretisation::Reliability`).
+#[derive(Serialize)]
+pub struct CheckReliability {
+    /// The worst group's verdict: `converged`, `asymptotic`, `two_meshes`,
+    /// `pre_asymptotic` or `not_monotone`.
+    pub verdict: String,
+    /// Why, in a few words.
+    pub reason: String,
+    /// Each group's own verdict.
+    pub groups: CheckGroups<String>,
 }
 
 /// One chorda's discretisation error.
@@ -157,6 +209,9 @@ pub struct CheckChordaError {
     pub refined_force_n: Real,
     /// Richardson's estimate of the error of `force_n`, N.
     pub error_n: Real,
+    /// Force at the twice-refined discretisation, N (three meshes only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub refined_twice_force_n: Option<Real>,
 }
 
 /// The `leaflet_model` entry of the `check` document.
@@ -192,11 +247,27 @@ pub fn discretisation_json(
                     force_n: e.at_case.chorda_forces[k],
                     refined_force_n: e.refined.chorda_forces[k],
                     error_n: e.force_error_n[k],
+                    refined_twice_force_n: e.refined_twice.as_ref().map(|t| t.chorda_forces[k]),
                 })
                 .collect(),
             max_rel_force_error: Some(e.max_rel_force_error),
             coaptation_mm: Some([e.at_case.coaptation_mm, e.refined.coaptation_mm, e.coaptation_error_mm]),
             prolapse_mm: Some([e.at_case.prolapse_mm, e.refined.prolapse_mm, e.prolapse_error_mm]),
+            meshes: e.meshes.clone(),
+            coaptation_refined_twice_mm: e.refined_twice.as_ref().map(|t| t.coaptation_mm),
+            prolapse_refined_twice_mm: e.refined_twice.as_ref().map(|t| t.prolapse_mm),
+            assumed_order: e.assumed_order,
+            observed_order: (&e.observed_order).into(),
+            order_used: Some((&e.order_used).into()),
+            reliability: Some(CheckReliability {
+                verdict: e.reliability.verdict.as_str().into(),
+                reason: e.reliability.reason.clone(),
+                groups: CheckGroups {
+                    forces: e.reliability.groups.forces.as_str().into(),
+                    coaptation: e.reliability.groups.coaptation.as_str().into(),
+                    prolapse: e.reliability.groups.prolapse.as_str().into(),
+                },
+            }),
         },
         Err(why) => CheckDiscretisation {
             status: "not_available".into(),
@@ -208,6 +279,13 @@ pub fn discretisation_json(
             max_rel_force_error: None,
             coaptation_mm: None,
             prolapse_mm: None,
+            meshes: Vec::new(),
+            coaptation_refined_twice_mm: None,
+            prolapse_refined_twice_mm: None,
+            assumed_order: d::order(case),
+            observed_order: CheckGroups { forces: None, coaptation: None, prolapse: None },
+            order_used: None,
+            reliability: None,
         },
     }
 }

@@ -31,8 +31,8 @@ mod plan;
 mod simulate;
 
 pub use check::{
-    CheckChorda, CheckChordaError, CheckDiscretisation, CheckJson, CheckLeaflet, CheckLeafletModel, CheckNodeName,
-    CheckSegment, check_json, discretisation_json, leaflet_model_json,
+    CheckChorda, CheckChordaError, CheckDiscretisation, CheckGroups, CheckJson, CheckLeaflet, CheckLeafletModel,
+    CheckNodeName, CheckReliability, CheckSegment, check_json, discretisation_json, leaflet_model_json,
 };
 pub use common::{Points, defined, loaded_cv};
 pub use compare::{CompareJson, CompareLayoutJson, compare_json};
