@@ -2,9 +2,9 @@
 //! (`chordplan::iga::elastica::leaflet`, docs/rod-study.md): its own
 //! consistency (halving the RK4 step, the rest shape without load) and its
 //! agreement with chordplan's cubic rods where both converge fast (chordae
-//! only at the free edges). The interior-chorda rates are the study's
-//! (`cargo run --release --example rod_interior_chordae`), not asserted
-//! here.
+//! only at the free edges), and the cubic rate with oblique interior
+//! chordae (the full tables: `cargo run --release --example
+//! rod_interior_chordae`).
 
 use chordplan::Vec2;
 use chordplan::case::Side;
@@ -107,4 +107,33 @@ fn a_chorda_stretched_at_rest_is_followed_from_the_stress_free_state() {
     let forces: Vec<f64> = sim.network().chordae.iter().take(case.chordae.len()).map(|c| c.force(&f)).collect();
     let d = max_relative_difference(&forces, &r.chorda_forces);
     assert!(d < 1e-6, "cubic, 80 elements: {forces:?} against the reference {:?} ({d:e})", r.chorda_forces);
+}
+
+/// Chordal forces of `sc` on cubic rods of `e` elements per leaflet.
+fn cubic_forces(sc: StudyCase, e: usize) -> Vec<f64> {
+    let case = sc.case(Some((3, e))).unwrap();
+    let mut sim = Simulator::build(&case, Mode::Mechanical);
+    let rep = sim.solve_from_rest();
+    assert!(rep.status.is_converged(), "{}: {rep:?}", sc.name());
+    let f = sim.segment_forces();
+    sim.network().chordae.iter().take(case.chordae.len()).map(|c| c.force(&f)).collect()
+}
+
+#[test]
+fn cubic_rods_converge_at_rate_3_or_better_with_oblique_interior_chordae() {
+    // Issue 24's target: with chordae at interior stations pulling
+    // obliquely (the stretch jumps there), cubic rods converge at rate >= 3
+    // and are within 2e-4 of each chorda's own force at 20 elements (the C0
+    // knot at every station with the tangent held continuous, docs/iga.md).
+    for sc in [StudyCase::InteriorOblique, StudyCase::SeveralInterior] {
+        let r = solve_case(&sc.case(None).unwrap(), stations_equal_arc, STEPS).unwrap();
+        assert!(r.min_leaflet_distance > 5.0, "leaflets {:.2} mm apart", r.min_leaflet_distance);
+        let errs: Vec<f64> =
+            [10, 20, 40].iter().map(|&e| max_relative_difference(&cubic_forces(sc, e), &r.chorda_forces)).collect();
+        assert!(errs[1] <= 2e-4, "{}: error at 20 elements {:e}", sc.name(), errs[1]);
+        for w in errs.windows(2) {
+            let rate = (w[0] / w[1]).log2();
+            assert!(rate >= 3.0, "{}: rate {rate:.2} ({errs:?})", sc.name());
+        }
+    }
 }

@@ -902,8 +902,9 @@ impl StudyCase {
     /// MPa; nodes equally spaced in arc length on the fitted curve).
     fn leaflet(&self, side: Side) -> Leaflet {
         let points_mm = self.points(side).to_vec();
-        let nodes = crate::geometry::leaflet::stations_on_fit(&points_mm, 5);
-        Leaflet { side, points_mm, links: 5, thickness_mm: 1.0, modulus_mpa: 6.0, nodes }
+        let stations = crate::geometry::leaflet::station_fractions(&points_mm, 5);
+        let nodes = crate::geometry::leaflet::points_at_fractions(&points_mm, &stations);
+        Leaflet { side, points_mm, links: 5, thickness_mm: 1.0, modulus_mpa: 6.0, nodes, stations }
     }
 
     /// The case as TOML: with `mesh = Some((degree, elements))`
