@@ -1,4 +1,4 @@
-//! The rod study of docs/rod-study.md: chordal forces of the isogeometric
+//! The rod study of docs/iga.md, "The leaflets against a continuum reference": chordal forces of the isogeometric
 //! leaflets (degrees 2-4, 5 to 80 elements per leaflet) against the
 //! independent continuum reference of the documented rod
 //! ([`chordplan::iga::elastica::leaflet`]: the rod's ODE by shooting, RK4

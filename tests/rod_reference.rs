@@ -1,5 +1,5 @@
 //! The independent continuum reference of the isogeometric leaflets
-//! (`chordplan::iga::elastica::leaflet`, docs/rod-study.md): its own
+//! (`chordplan::iga::elastica::leaflet`, docs/iga.md, "The leaflets against a continuum reference"): its own
 //! consistency (halving the RK4 step, the rest shape without load) and its
 //! agreement with chordplan's cubic rods where both converge fast (chordae
 //! only at the free edges), and the cubic rate with oblique interior

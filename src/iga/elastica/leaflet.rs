@@ -1,5 +1,5 @@
 //! An independent continuum reference of the valve's isogeometric leaflets
-//! (docs/rod-study.md): each leaflet is the documented extensible planar
+//! (docs/iga.md, "The leaflets against a continuum reference"): each leaflet is the documented extensible planar
 //! Kirchhoff rod on its fitted curve, loaded by the follower pressure and
 //! held by single-segment chordae at its stations, solved as a boundary
 //! value problem of the rod's ODE by shooting, with no finite element of
@@ -805,7 +805,7 @@ struct StudyChorda {
     cross_section_mm2: Real,
 }
 
-/// The cases of the rod study (docs/rod-study.md): two leaflets far apart
+/// The cases of the rod study (docs/iga.md, "The leaflets against a continuum reference"): two leaflets far apart
 /// (no contact), four points each (the fitted curve is one cubic piece, so
 /// the rest curvature is smooth), 5 links each, single-segment chordae
 /// taut at rest with explicit `rest_mm`, 110 mmHg.
@@ -915,7 +915,7 @@ impl StudyCase {
     pub fn toml(&self, mesh: Option<(usize, usize)>) -> String {
         let pt = |p: Vec2| format!("[{:.6}, {:.6}]", p.x, p.y);
         let mut s = format!(
-            "format = 1\nname = \"rod-study-{}\"\ndescription = \"The rod study (docs/rod-study.md): {}.\"\n\n[slice]\nwidth_mm = 5.0\n\n",
+            "format = 1\nname = \"rod-study-{}\"\ndescription = \"The rod study (docs/iga.md): {}.\"\n\n[slice]\nwidth_mm = 5.0\n\n",
             self.name(),
             self.description()
         );

@@ -17,7 +17,7 @@
 //! [`leaflet`] extends the shooting to the valve's leaflets: the rod on the
 //! fitted leaflet curve with a free hinge, the follower pressure and
 //! chordae at interior stations, the continuum reference of the rod study
-//! (docs/rod-study.md).
+//! (docs/iga.md, "The leaflets against a continuum reference").
 
 use crate::{Real, Vec2};
 
