@@ -46,12 +46,16 @@ fn layout(base: &Network, path: &BasePath, start: &[Vec2], attach: &str, lengths
 }
 
 fn bench(c: &mut Criterion) {
-    // Solve from rest of the reference valve: the converged default (the
-    // mesh `mechanics::accuracy::resolve` chooses) and the 10/8 link chain.
+    // Solve from rest of the reference valve: the converged rods (the mesh
+    // `mechanics::accuracy::resolve` chooses) and the 10/8 link chain.
     let loaded = load("intact.toml");
     let dp = loaded.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
     for (model, case) in [
-        ("converged", chordplan::mechanics::accuracy::resolve(&loaded).unwrap()),
+        ("converged", {
+            let mut c = loaded.clone();
+            c.leaflet_model = case::LeafletModel::Converged(case::AccuracyTarget::default());
+            chordplan::mechanics::accuracy::resolve(&c).unwrap()
+        }),
         ("links", chordplan::mechanics::discretisation::with_links(&loaded, 1)),
     ] {
         let net = Network::build(&case, Mode::Mechanical);

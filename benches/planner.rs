@@ -1,7 +1,7 @@
 //! The planner's throughput (criterion, the 2-core machine), each bench on
-//! the converged default (`converged`: the case resolved by
+//! the converged rods (`converged`: `leaflet.model = "converged"` resolved by
 //! `mechanics::accuracy::resolve`) and on the paper's 10/8 link chain
-//! (`links`) in the same run. Targets (issue 24, on the converged default):
+//! (`links`) in the same run. Targets (issue 24, on the converged rods):
 //! - `compare`: at least 5,000 layouts per second on the reference valve;
 //! - Monte Carlo: at least 20,000 warm-started samples per second on the
 //!   reference valve;
@@ -20,7 +20,9 @@ use std::path::Path;
 fn both(path: &Path) -> [(&'static str, case::Case); 2] {
     let c = case::load(path).unwrap();
     let links = chordplan::mechanics::discretisation::with_links(&c, 1);
-    let conv = chordplan::mechanics::accuracy::resolve(&c).unwrap();
+    let mut conv = c.clone();
+    conv.leaflet_model = case::LeafletModel::Converged(case::AccuracyTarget::default());
+    let conv = chordplan::mechanics::accuracy::resolve(&conv).unwrap();
     [("converged", conv), ("links", links)]
 }
 

@@ -587,9 +587,14 @@ fn nulls_in(v: &serde_json::Value, here: &str, out: &mut Vec<String>) {
 }
 
 /// Fields that may be null by the format (a failed layout of compare, an
-/// infeasible plan's window, a failed run's summary).
+/// infeasible plan's window, a failed run's summary, an order `check`
+/// could not observe, a missing discretisation estimate).
 fn null_allowed(path: &str) -> bool {
-    path.ends_with("length_window_mm") || path.contains(".layouts[") || path == ".summary"
+    path.ends_with("length_window_mm")
+        || path.contains(".layouts[")
+        || path == ".summary"
+        || path.starts_with(".discretisation.observed_order.")
+        || path == ".accuracy.estimate"
 }
 
 /// The checks from outside of one case text, in `work` (a scratch folder

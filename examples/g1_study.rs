@@ -28,7 +28,13 @@ fn main() {
             continue;
         };
         let peak = r.chorda_forces.iter().fold(0.0f64, |m, v| m.max(*v));
-        println!("{}: reference p=4 x16: peak {:.6} coapt {:.4} prolapse {:.4}", f.display(), peak, r.coaptation_mm, r.prolapse_mm);
+        println!(
+            "{}: reference p=4 x16: peak {:.6} coapt {:.4} prolapse {:.4}",
+            f.display(),
+            peak,
+            r.coaptation_mm,
+            r.prolapse_mm
+        );
         for p in [2, 3, 4] {
             for m in [1, 2, 4, 8] {
                 let mesh = IgaMesh { degree: p, elements: [m * links[0], m * links[1]] };

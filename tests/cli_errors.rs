@@ -177,7 +177,7 @@ fn cases() -> Vec<(&'static str, String, &'static str, &'static str, &'static st
             format!("{BASE}[leaflet]\nmodel = \"fem\"\n"),
             "leaflet.model",
             "model = ",
-            "unknown variant `fem`, expected `links` or `iga`",
+            "unknown variant `fem`, expected one of `converged`, `links`, `iga`",
         ),
         (
             "no isogeometric elements",

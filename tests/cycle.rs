@@ -317,7 +317,10 @@ fn a_failing_cycle_step_does_not_repeat_its_path_from_rest() {
     let o = run(&["simulate", "--cycle", path.to_str().unwrap(), "--json", "-"]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(v["status"], "not_converged", "{}", v["detail"]);
+    // On the rods with a C0 knot at every station (issue 24) the spike
+    // leaves the posterior leaflet flail at PL:3 instead of unsolvable:
+    // either way the run fails, and it must give up quickly.
+    assert!(v["status"] == "not_converged" || v["status"] == "flail", "{} {}", v["status"], v["detail"]);
     let it = v["iterations"].as_u64().unwrap();
     assert!(it < 25_000, "{it} Newton iterations before giving up");
 }

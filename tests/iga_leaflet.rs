@@ -62,6 +62,21 @@ fn displaced(net: &Network, d: &[(f64, f64)]) -> Vec<Vec2> {
     for (k, &g) in net.free_nodes.iter().enumerate() {
         x[g as usize] += Vec2::new(d[k % d.len()].0, d[k % d.len()].1);
     }
+    // Every station is a C0 knot of the rods: straighten the control
+    // polygon across it (G1, as every equilibrium is), or a random
+    // configuration has a kink there, across which the contact's closest
+    // point, and so its force, is not differentiable.
+    if let Some(iga) = net.leaflets.as_any().downcast_ref::<chordplan::mechanics::leaflets::IgaLeaflets>() {
+        for side in 0..2 {
+            for j in iga.g1[side].iter() {
+                let [a, s, b] = j.ctrl.map(|c| iga.ctrl[side][c] as usize);
+                let t = (x[b] - x[a]).normalize();
+                let (la, lb) = ((x[s] - x[a]).norm(), (x[b] - x[s]).norm());
+                x[a] = x[s] - t * la;
+                x[b] = x[s] + t * lb;
+            }
+        }
+    }
     net.sync(&mut x);
     x
 }
@@ -156,8 +171,10 @@ fn simulate_iga_case_from_the_cli() {
     assert!(f["residual_n"].as_f64().unwrap() < 1e-9);
     assert!(f["points"]["AL:5"].is_array() && f["points"]["PL:8"].is_array());
     assert!(f["points"].get("AL:P1").is_none(), "control points are not points of the slice");
-    assert_eq!(f["control_points"]["AL"].as_array().unwrap().len(), 40 + 3);
-    assert_eq!(f["control_points"]["PL"].as_array().unwrap().len(), 32 + 3);
+    // Cubic, 40/32 elements, a C0 knot (multiplicity 3) at each of the
+    // 9/7 interior stations: elements + 1 + (p - 1) links control points.
+    assert_eq!(f["control_points"]["AL"].as_array().unwrap().len(), 40 + 1 + 2 * 10);
+    assert_eq!(f["control_points"]["PL"].as_array().unwrap().len(), 32 + 1 + 2 * 8);
     let c = case::load(&case).unwrap();
     let fine = discretisation::answer(&with_iga(&c, IgaMesh { degree: 4, elements: [80, 64] })).unwrap();
     let forces = chorda_forces(f);
@@ -402,9 +419,13 @@ fn the_reference_valve_at_the_element_limit_converges_from_the_cli() {
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(v["status"], "converged", "{v}");
     let it = v["iterations"].as_u64().unwrap();
-    assert!(it < 100, "{it} Newton iterations");
+    // The augmented Lagrangian of the stations' tangent continuity adds
+    // multiplier rounds; at the element limit that took 393 iterations
+    // (measured, issue 24; docs/iga.md).
+    assert!(it < 500, "{it} Newton iterations");
     let f = &v["frames"][0];
-    assert!(f["residual_n"].as_f64().unwrap() < 1e-8);
+    // The round-off floor at 200 elements (the tangent penalty's diagonal).
+    assert!(f["residual_n"].as_f64().unwrap() < 1e-7);
     let forces = chorda_forces(f);
     let fine = discretisation::answer(&with_iga(&intact(), IgaMesh { degree: 4, elements: [80, 64] })).unwrap();
     let peak = fine.chorda_forces.iter().fold(0.0f64, |m, v| m.max(*v));
@@ -447,7 +468,10 @@ fn the_roundoff_floor_is_below_the_tolerance_on_usual_meshes() {
         assert!(ws.factor_regularised());
         let span = net.free_nodes.iter().map(|&g| net.ref_pos[g as usize].abs().max()).fold(0.0, f64::max);
         let floor = roundoff_floor(ws.diag_scale, span);
-        assert!(floor > 0.0 && floor < 1e-11, "{} unknowns: floor {floor:e} N", net.n_unknowns());
+        // The tangent-continuity penalty raises the largest diagonal (cubic
+        // 20/16: 3.0e-11 N; 40/32: 2.4e-10 N, where the solves then
+        // converge to the floor instead of 1e-10 N).
+        assert!(floor > 0.0 && floor < 1e-9, "{} unknowns: floor {floor:e} N", net.n_unknowns());
     }
     let net = iga_net(6, [200, 200]);
     let mut ws = Workspace::new(&net);
@@ -493,9 +517,10 @@ fn the_early_contact_matrix_leaves_out_only_the_normals_rotation() {
 }
 
 /// With that matrix in its first iterations the reference valve's cubic
-/// 20/16 rods reach their equilibrium from rest in 7 Newton iterations (10
-/// with the exact matrix throughout, which swings the coapting free edges
-/// 1.4 mm off and back),
+/// 20/16 rods reach their equilibrium from rest in at most 20 Newton
+/// iterations (16 measured: the first convergence and the augmented
+/// Lagrangian's multiplier rounds of the stations' tangent continuity; 7
+/// before the C0 knots),
 /// and it is the equilibrium that pseudo-transient continuation, a
 /// different path, reaches from rest.
 #[test]
@@ -506,7 +531,7 @@ fn the_reference_valve_rods_solve_from_rest_in_seven_iterations() {
     let mut ws = Workspace::new(&net);
     let mut x = net.ref_pos.clone();
     let r = mechanical::solve_from_rest(&net, &mut x, dp, &mut ws);
-    assert!(r.status.is_converged() && r.iterations <= 7, "{r:?}");
+    assert!(r.status.is_converged() && r.iterations <= 20, "{r:?}");
     let mut y = net.ref_pos.clone();
     let p = newton::pseudo_transient(&net, &mut y, dp, &newton::PtcSettings::default(), &mut ws, &mut |_| false);
     assert_eq!(p.status, newton::NewtonStatus::Converged, "{p:?}");

@@ -78,7 +78,7 @@ pub enum LeafletModel {
     /// the case fixes: the leaflet's points `AL:k` are stations on the
     /// curve.
     Iga(IgaMesh),
-    /// The default (`model = "converged"`): isogeometric rods on the
+    /// `model = "converged"`: isogeometric rods on the
     /// coarsest mesh whose estimated error meets the target, chosen by
     /// `mechanics::accuracy::resolve` (which turns this into
     /// [`LeafletModel::Iga`] and records the estimate in
@@ -88,9 +88,10 @@ pub enum LeafletModel {
 }
 
 impl Default for LeafletModel {
-    /// The converged default with the default targets.
+    /// The link chain (still the default: see docs/iga.md, "Converged
+    /// rods").
     fn default() -> Self {
-        LeafletModel::Converged(AccuracyTarget::default())
+        LeafletModel::Links
     }
 }
 
@@ -455,7 +456,7 @@ pub struct Case {
     pub slice: Slice,
     /// AL and PL, in that order.
     pub leaflets: [Leaflet; 2],
-    /// `leaflet.model` (default: converged rods).
+    /// `leaflet.model` (default: the link chain).
     pub leaflet_model: LeafletModel,
     /// The discretisation the answers are computed at and its estimated
     /// error, once `mechanics::accuracy::resolve` has run (None before).

@@ -57,9 +57,9 @@ pub(crate) struct RawLeaflet {
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum LeafletModelName {
-    /// Isogeometric rods meshed to meet `accuracy` (the default).
+    /// Isogeometric rods meshed to meet `accuracy`.
     Converged,
-    /// The paper's chain of links with bending springs.
+    /// The paper's chain of links with bending springs (the default).
     Links,
     /// Isogeometric Kirchhoff rods on NURBS curves, on the case's mesh.
     Iga,
@@ -92,7 +92,9 @@ impl<'de> Deserialize<'de> for RawLeaflets {
         impl<'de> serde::de::Visitor<'de> for V {
             type Value = RawLeaflets;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("the leaflets [leaflet.AL] and [leaflet.PL], and optionally model, degree, elements, accuracy")
+                f.write_str(
+                    "the leaflets [leaflet.AL] and [leaflet.PL], and optionally model, degree, elements, accuracy",
+                )
             }
             fn visit_map<A: serde::de::MapAccess<'de>>(self, mut map: A) -> Result<RawLeaflets, A::Error> {
                 let mut out = RawLeaflets::default();

@@ -273,7 +273,9 @@ pub fn elements_per_link(fractions: &[Real], elements: usize) -> Vec<usize> {
     let mut m: Vec<usize> = lens.iter().map(|&l| ((l * total as Real).floor() as usize).max(1)).collect();
     while m.iter().sum::<usize>() > total {
         // Take from the link with the most elements per length.
-        let k = (0..links).filter(|&k| m[k] > 1).max_by(|&a, &b| (m[a] as Real / lens[a]).total_cmp(&(m[b] as Real / lens[b])));
+        let k = (0..links)
+            .filter(|&k| m[k] > 1)
+            .max_by(|&a, &b| (m[a] as Real / lens[a]).total_cmp(&(m[b] as Real / lens[b])));
         match k {
             Some(k) => m[k] -= 1,
             None => break,

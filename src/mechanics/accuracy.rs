@@ -1,8 +1,8 @@
-//! Converged by default (issue 24): the leaflet discretisation a case is
+//! Converged rods (issue 24, `leaflet.model = "converged"`): the leaflet discretisation a case is
 //! solved on, chosen to meet an accuracy target, and the estimate of its
 //! error that every answer carries.
 //!
-//! **Converged cases** (`leaflet.model = "converged"`, the default): the
+//! **Converged cases** (`leaflet.model = "converged"`): the
 //! valve as given (no neochordae) is solved at its peak pressure from rest
 //! on rods of the target's degree with m = 1, 2, 4, … elements per link
 //! (every mesh has the same stations and the same rest shape). Mesh m's
@@ -25,8 +25,8 @@
 //! two-mesh estimate of `mechanics::discretisation::estimate`.
 
 use super::discretisation::{self, Answer, answer, with_iga};
-use crate::case::{AccuracyRecord, AccuracyTarget, Case, ErrorEstimate, IGA_MAX_ELEMENTS, IgaMesh, LeafletModel, Side};
 use crate::Real;
+use crate::case::{AccuracyRecord, AccuracyTarget, Case, ErrorEstimate, IGA_MAX_ELEMENTS, IgaMesh, LeafletModel, Side};
 
 /// The share of the target a base-valve estimate must stay within.
 pub const SAFETY: Real = 0.5;
@@ -90,9 +90,7 @@ pub fn estimate_of(coarser: Option<&Answer>, coarse: &Answer, fine: &Answer) -> 
 
 /// Whether `e` is within `share` of target `t`.
 pub fn within(e: &ErrorEstimate, t: &AccuracyTarget, share: Real) -> bool {
-    e.force_rel <= share * t.force_rel
-        && e.coaptation_mm <= share * t.length_mm
-        && e.prolapse_mm <= share * t.length_mm
+    e.force_rel <= share * t.force_rel && e.coaptation_mm <= share * t.length_mm && e.prolapse_mm <= share * t.length_mm
 }
 
 /// The meshes a converged case tries, coarse to fine: m = 1, 2, 4, …

@@ -463,8 +463,18 @@ pub fn pseudo_transient(
     let mut delta = scale;
     let mut it = 0;
     let tol = s.tol_n.max(roundoff_floor(scale, coordinate_span(net, x)));
+    let mut updates = 0;
     loop {
         if let Some(done) = verdict(net, x, res, it, tol, s.max_iter) {
+            // The constraint multipliers, as in [`solve_observed`].
+            if matches!(done.status, NewtonStatus::Converged) && updates < MAX_MULTIPLIER_UPDATES {
+                let moved = net.leaflets.update_multipliers(x);
+                if moved > tol {
+                    updates += 1;
+                    res = net.assemble(x, dp, true, ws);
+                    continue;
+                }
+            }
             return done;
         }
         it += 1;

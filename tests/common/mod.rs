@@ -45,3 +45,30 @@ PMP = [7.0, -27.0]
 pub fn problems() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("problems")
 }
+
+/// Case text `text` on the paper's link chain (`leaflet.model = "links"`),
+/// unless it names a leaflet model already: what the paper's scenarios and
+/// the tests written against the link chain's numbers use (the default is
+/// the converged rods, docs/iga.md).
+pub fn links_text(text: &str) -> String {
+    if text.contains("\nmodel = \"iga\"") || text.contains("\nmodel = \"links\"") {
+        return text.to_string();
+    }
+    if let Some(i) = text.find("\n[leaflet]\n") {
+        let at = i + "\n[leaflet]\n".len();
+        return format!("{}model = \"links\"\n{}", &text[..at], &text[at..]);
+    }
+    match text.find("[leaflet.AL]") {
+        Some(i) => format!("{}[leaflet]\nmodel = \"links\"\n\n{}", &text[..i], &text[i..]),
+        None => text.to_string(),
+    }
+}
+
+/// A copy of the case file `src` on the link chain ([`links_text`]) in
+/// `dir`, under the same file name; returns its path.
+pub fn links_copy(src: &Path, dir: &Path) -> PathBuf {
+    let text = std::fs::read_to_string(src).unwrap();
+    let out = dir.join(src.file_name().unwrap());
+    std::fs::write(&out, links_text(&text)).unwrap();
+    out
+}

@@ -15,7 +15,7 @@ use crate::iga::rod::Rod;
 /// `[leaflet.AL]` and `[leaflet.PL]`: unknown keys refused, both required;
 /// the leaflets that built, in side order.
 pub(super) fn build_leaflets(raw: &RawLeaflets, lp: &FieldPath, ctx: &mut Ctx) -> Vec<Leaflet> {
-    let iga = raw.model != Some(LeafletModelName::Links);
+    let iga = raw.model.is_some_and(|m| m != LeafletModelName::Links);
     for k in raw.sides.keys() {
         if k != "AL" && k != "PL" {
             let hint =
@@ -49,13 +49,13 @@ pub(super) fn build_leaflet_model(
     lp: &FieldPath,
     ctx: &mut Ctx,
 ) -> LeafletModel {
-    let model = raw.model.unwrap_or(LeafletModelName::Converged);
+    let model = raw.model.unwrap_or(LeafletModelName::Links);
     let iga = model == LeafletModelName::Iga;
     let not_iga = |what: &str| format!("`{what}` sets the isogeometric mesh: it needs leaflet.model = \"iga\"");
     if raw.accuracy.is_some() && model != LeafletModelName::Converged {
         ctx.err(
             &lp.key("accuracy"),
-            "`accuracy` sets the target of the converged rods: it needs leaflet.model = \"converged\" (the default)",
+            "`accuracy` sets the target of the converged rods: it needs leaflet.model = \"converged\"",
         );
     }
     if model == LeafletModelName::Converged {

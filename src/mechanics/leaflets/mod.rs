@@ -34,10 +34,7 @@ use crate::case::{AccuracyTarget, CONVERGED_FALLBACK_ELEMENTS_PER_LINK, Case, Ig
 /// [`CONVERGED_FALLBACK_ELEMENTS_PER_LINK`] elements per link.
 pub fn fallback_mesh(case: &Case, t: AccuracyTarget) -> IgaMesh {
     let per = CONVERGED_FALLBACK_ELEMENTS_PER_LINK;
-    IgaMesh {
-        degree: t.degree,
-        elements: [per * case.leaflet(Side::AL).links, per * case.leaflet(Side::PL).links],
-    }
+    IgaMesh { degree: t.degree, elements: [per * case.leaflet(Side::AL).links, per * case.leaflet(Side::PL).links] }
 }
 
 /// The leaflets of `s.case` for `mode`: the case's model in the mechanical

@@ -7,8 +7,8 @@
 use super::{IgaLeaflets, IgaScratch};
 use crate::mechanics::assembly::Asm;
 use crate::mechanics::curve_contact::{self, CurveState};
-use nalgebra::Matrix2;
 use crate::{Real, Vec2};
+use nalgebra::Matrix2;
 
 impl IgaLeaflets {
     fn gather(&self, x: &[Vec2], s: &mut IgaScratch) {
@@ -273,3 +273,36 @@ pub fn g1_penalty(a: Vec2, s: Vec2, b: Vec2, k: Real, lambda: Real, jac: bool) -
     (f, kk)
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn g1_penalty_jacobian_matches_central_differences() {
+        let x0 = [Vec2::new(0.0, 0.0), Vec2::new(0.31, 0.07), Vec2::new(0.55, 0.21)];
+        let (k, lambda) = (7.0, -1.3);
+        let (_, jac) = g1_penalty(x0[0], x0[1], x0[2], k, lambda, true);
+        let h = 1e-6;
+        for m in 0..3 {
+            for c in 0..2 {
+                let mut xp = x0;
+                let mut xm = x0;
+                xp[m][c] += h;
+                xm[m][c] -= h;
+                let (fp, _) = g1_penalty(xp[0], xp[1], xp[2], k, lambda, false);
+                let (fm, _) = g1_penalty(xm[0], xm[1], xm[2], k, lambda, false);
+                for n in 0..3 {
+                    let fd = (fp[n] - fm[n]) / (2.0 * h);
+                    for r in 0..2 {
+                        assert!(
+                            (fd[r] - jac[n][m][(r, c)]).abs() < 1e-7,
+                            "n {n} m {m} r {r} c {c}: {} vs {}",
+                            fd[r],
+                            jac[n][m][(r, c)]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

@@ -439,7 +439,10 @@ impl IgaLeaflets {
             normal_sign: [atrial_normal_sign(hinge_x, Side::AL), atrial_normal_sign(hinge_x, Side::PL)],
             width_mm: width,
             derived: DerivedNodes::new(Vec::new(), n_nodes),
-            hidden: { hidden.resize(n_nodes, false); Arc::new(hidden) },
+            hidden: {
+                hidden.resize(n_nodes, false);
+                Arc::new(hidden)
+            },
             g1: Arc::new(g1),
             station_ctrl: Arc::new(station_ctrls),
             ref_speed,
