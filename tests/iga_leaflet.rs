@@ -538,3 +538,43 @@ fn the_reference_valve_rods_solve_from_rest_in_seven_iterations() {
     let dx = x.iter().zip(&y).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
     assert!(dx < 1e-8, "the two paths end {dx:e} mm apart");
 }
+
+/// `leaflet.model = "converged"`: the CLI meshes the rods to meet the
+/// accuracy target and says so in the JSON; a target that cannot be met
+/// within the case limits is exit 1 naming the estimate reached.
+#[test]
+fn converged_rods_meet_their_target_or_say_they_cannot() {
+    let dir = scratch("converged_rods");
+    let text = std::fs::read_to_string(problems().join("intact.toml")).unwrap();
+    let i = text.find("[leaflet.AL]").unwrap();
+    let conv = format!("{}[leaflet]\nmodel = \"converged\"\n\n{}", &text[..i], &text[i..]);
+    let path = dir.join("converged.toml");
+    std::fs::write(&path, &conv).unwrap();
+    let (code, v) = json_of(&["simulate", path.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(code, Some(0));
+    let a = &v["accuracy"];
+    assert_eq!(a["mode"], "converged");
+    assert_eq!(a["status"], "met");
+    let e = &a["estimate"];
+    assert!(e["force_rel"].as_f64().unwrap() <= 0.005 && e["coaptation_mm"].as_f64().unwrap() <= 0.1, "{a}");
+    // Its forces agree with a much finer solve of the same rods to the
+    // target (1 % of the peak force).
+    let c = case::load(&path).unwrap();
+    let fine = discretisation::answer(&with_iga(&c, IgaMesh { degree: 4, elements: [160, 128] })).unwrap();
+    let peak = fine.chorda_forces.iter().fold(0.0f64, |m, v| m.max(*v));
+    let forces = chorda_forces(&v["frames"][0]);
+    for ((name, f), r) in forces.iter().zip(&fine.chorda_forces) {
+        assert!((f - r).abs() < 0.01 * peak, "{name}: {f} against {r}");
+    }
+    let tight = dir.join("tight.toml");
+    std::fs::write(
+        &tight,
+        conv.replace("model = \"converged\"", "model = \"converged\"\naccuracy = { force_rel = 1e-6 }"),
+    )
+    .unwrap();
+    let o = run(&["simulate", tight.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(o.stdout.is_empty(), "no result is written");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("cannot be met within the case limits") && err.contains("estimated error"), "{err}");
+}

@@ -160,7 +160,7 @@ pub fn resolve(case: &Case) -> Result<Case, Shortfall> {
         None => format!("{} elements per leaflet is the limit", IGA_MAX_ELEMENTS),
     };
     let message = format!(
-        "the accuracy target (chordal forces within {:.3} % of the peak force, coaptation and prolapse within {} mm) \
+        "the accuracy target (chordal forces within {} % of the peak force, coaptation and prolapse within {} mm) \
          cannot be met within the case limits: {why}; on {} the estimated error is {:.3} % of the peak force, \
          coaptation {:.3} mm, prolapse {:.3} mm",
         100.0 * t.force_rel,
