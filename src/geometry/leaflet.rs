@@ -176,15 +176,16 @@ impl RestShape {
 /// proportion to their lengths (at least one each), and the control points
 /// interpolate the fitted leaflet at the Greville abscissae (X_h(ξ_i) =
 /// C(s = ξ_i L); at a C⁰ knot the station's control point is the station
-/// itself). Returns the curve and the control-point index of each station.
+/// itself). `shape` is the rest shape of `points` ([`RestShape::new`]).
+/// Returns the curve and the control-point index of each station.
 pub fn iga_reference(
+    shape: &RestShape,
     points: &[Vec2],
     fractions: &[Real],
     degree: usize,
     elements: usize,
 ) -> Result<(crate::iga::Curve<2>, Vec<usize>), crate::iga::IgaError> {
     use crate::iga::{IgaError, KnotVector, Nurbs};
-    let shape = RestShape::new(points)?;
     let p = degree;
     let links = fractions.len().saturating_sub(1).max(1);
     let per_link = elements_per_link(fractions, elements);
@@ -362,7 +363,8 @@ mod tests {
         let arc = crate::iga::arclength::ArcLength::new(&fit, 8);
         let fr = station_fractions(&pts, 11);
         for (p, el) in [(2, 22), (3, 11), (4, 33)] {
-            let (c, st) = iga_reference(&pts, &fr, p, el).unwrap();
+            let shape = RestShape::new(&pts).unwrap();
+            let (c, st) = iga_reference(&shape, &pts, &fr, p, el).unwrap();
             assert_eq!(c.knots()[0].n_elements(), el);
             assert_eq!(st.len(), 12);
             assert!((c.eval([0.0]) - pts[0]).norm() < 1e-14 && (c.eval([1.0]) - pts[11]).norm() < 1e-14);

@@ -38,7 +38,7 @@ use super::model::{
 };
 use crate::case::{Case, IgaMesh, LeafletModel, Side};
 use crate::iga::rod::{Rod, RodOptions, RodSection};
-use crate::mechanics::assembly::{Asm, Derived, DerivedNodes};
+use crate::mechanics::assembly::{Asm, DerivedNodes};
 use crate::mechanics::crossing::{self, CrossScratch};
 use crate::mechanics::curve_contact::{CurveState, PairScratch, PolyCurve};
 use crate::{Real, Vec2};
@@ -165,9 +165,6 @@ pub struct IgaLeaflets {
     pub normal_sign: [Real; 2],
     /// Slice width w, mm.
     pub width_mm: Real,
-    /// Derived nodes: none (every station is a control point, at its C0
-    /// knot).
-    pub derived: DerivedNodes,
     /// The stations of each leaflet (its nodes `AL:0` … `AL:links`).
     pub station_nodes: [Vec<u32>; 2],
     /// Contact of the curves.
@@ -347,10 +344,15 @@ impl IgaLeaflets {
             let l = case.leaflet(side);
             let i = side as usize;
             // Validation built the same curve (it cannot fail here).
-            let (curve, station_ctrl) =
-                crate::geometry::leaflet::iga_reference(&l.points_mm, &l.stations, mesh.degree, mesh.elements[i])
-                    .expect("validated isogeometric leaflet");
             let shape = crate::geometry::leaflet::RestShape::new(&l.points_mm).expect("validated isogeometric leaflet");
+            let (curve, station_ctrl) = crate::geometry::leaflet::iga_reference(
+                &shape,
+                &l.points_mm,
+                &l.stations,
+                mesh.degree,
+                mesh.elements[i],
+            )
+            .expect("validated isogeometric leaflet");
             let section = RodSection::leaflet(l.modulus_mpa, l.thickness_mm, width);
             let mut rod = Rod::new(curve, section, RodOptions::default()).expect("validated isogeometric leaflet");
             // The rest shape is the fitted leaflet itself on every mesh.
@@ -438,7 +440,6 @@ impl IgaLeaflets {
             stations,
             normal_sign: [atrial_normal_sign(hinge_x, Side::AL), atrial_normal_sign(hinge_x, Side::PL)],
             width_mm: width,
-            derived: DerivedNodes::new(Vec::new(), n_nodes),
             hidden: {
                 hidden.resize(n_nodes, false);
                 Arc::new(hidden)
@@ -457,21 +458,10 @@ impl IgaLeaflets {
         (me, IgaNodes { names, pos, station_pos })
     }
 
-    /// The derived node record of node `g`, if it is one.
-    #[inline]
-    pub fn derived_node(&self, g: usize) -> Option<&Derived> {
-        self.derived.get(g)
-    }
-
     /// Whether node `g` is an interior control point (not a point of the
     /// slice: not reported among the points).
     pub fn is_interior_ctrl(&self, g: u32) -> bool {
         self.hidden.get(g as usize).copied().unwrap_or(false)
-    }
-
-    /// Writes the position of every derived node from its control points.
-    pub fn sync(&self, x: &mut [Vec2]) {
-        self.derived.sync(x);
     }
 
     /// Band keys of the control points (AL from the hinge, PL from its free
@@ -486,9 +476,6 @@ impl IgaLeaflets {
         }
         for (k, &g) in self.ctrl[1].iter().enumerate() {
             key[g as usize] = (na + np - k) as Real;
-        }
-        for d in self.derived.list.iter() {
-            key[d.node as usize] = d.masters.iter().map(|&(m, w)| key[m as usize] * w).sum();
         }
         key
     }
@@ -578,8 +565,9 @@ impl Leaflets for IgaLeaflets {
         SolveHints { chord_steps: false, early_contact: true }
     }
 
+    /// None: every station is a control point (at its C0 knot).
     fn derived(&self) -> Option<&DerivedNodes> {
-        Some(&self.derived)
+        None
     }
 
     fn is_hidden(&self, g: u32) -> bool {
