@@ -9,7 +9,7 @@ use crate::case::limits;
 use crate::case::model::*;
 use crate::case::schema::*;
 use crate::case::spans::FieldPath;
-use crate::geometry::leaflet::{iga_reference, leaflet_nodes, station_fractions};
+use crate::geometry::leaflet::{RestShape, iga_reference, leaflet_nodes, station_fractions};
 use crate::iga::rod::Rod;
 
 /// `[leaflet.AL]` and `[leaflet.PL]`: unknown keys refused, both required;
@@ -50,66 +50,82 @@ pub(super) fn build_leaflet_model(
     ctx: &mut Ctx,
 ) -> LeafletModel {
     let model = raw.model.unwrap_or(LeafletModelName::Links);
-    let iga = model == LeafletModelName::Iga;
-    let not_iga = |what: &str| format!("`{what}` sets the isogeometric mesh: it needs leaflet.model = \"iga\"");
     if raw.accuracy.is_some() && model != LeafletModelName::Converged {
         ctx.err(
             &lp.key("accuracy"),
             "`accuracy` sets the target of the converged rods: it needs leaflet.model = \"converged\"",
         );
     }
-    if model == LeafletModelName::Converged {
-        if raw.elements.is_some() {
-            ctx.err(&lp.key("elements"), not_iga("elements"));
-        }
-        for side in Side::BOTH {
-            if raw.sides.get(side.as_str()).is_some_and(|l| l.elements.is_some()) {
-                ctx.err(&lp.key(side.as_str()).key("elements"), not_iga("elements"));
+    match model {
+        LeafletModelName::Links => {
+            if raw.degree.is_some() {
+                ctx.err(&lp.key("degree"), not_iga("degree"));
             }
+            refuse_elements(raw, lp, ctx);
+            LeafletModel::Links
         }
-        let degree = raw.degree.unwrap_or(CONVERGED_DEFAULT_DEGREE as i64);
-        if !(2..=IGA_MAX_DEGREE as i64).contains(&degree) {
-            ctx.err(
-                &lp.key("degree"),
-                format!(
-                    "{degree} is out of range: expected a degree from 2 to {IGA_MAX_DEGREE} (a Kirchhoff rod needs C1 curves)"
-                ),
-            );
+        LeafletModelName::Converged => {
+            refuse_elements(raw, lp, ctx);
+            let degree = rod_degree(raw, CONVERGED_DEFAULT_DEGREE, lp, ctx);
+            let acc = raw.accuracy.unwrap_or_default();
+            let ap = lp.key("accuracy");
+            let force_rel = acc.force_rel.unwrap_or(DEFAULT_FORCE_REL);
+            ctx.range(&ap.key("force_rel"), force_rel, 1e-6, 0.5, false, "");
+            let length_mm = acc.length_mm.unwrap_or(DEFAULT_LENGTH_MM);
+            ctx.range(&ap.key("length_mm"), length_mm, 1e-4, 5.0, false, "mm");
+            check_rods_build(leaflets, degree, [leaflets[0].links, leaflets[1].links], lp, ctx);
+            LeafletModel::Converged(AccuracyTarget { degree, force_rel, length_mm })
         }
-        let acc = raw.accuracy.unwrap_or_default();
-        let ap = lp.key("accuracy");
-        let force_rel = acc.force_rel.unwrap_or(DEFAULT_FORCE_REL);
-        ctx.range(&ap.key("force_rel"), force_rel, 1e-6, 0.5, false, "");
-        let length_mm = acc.length_mm.unwrap_or(DEFAULT_LENGTH_MM);
-        ctx.range(&ap.key("length_mm"), length_mm, 1e-4, 5.0, false, "mm");
-        let degree = degree.clamp(2, IGA_MAX_DEGREE as i64) as usize;
-        for (side, l) in Side::BOTH.iter().zip(leaflets) {
-            let built = iga_reference(&l.points_mm, &l.stations, degree, l.links)
-                .and_then(|(c, _)| Rod::leaflet(c, l.modulus_mpa, l.thickness_mm, 1.0));
-            if let Err(e) = built {
-                ctx.err(
-                    &lp.key(side.as_str()).key("points_mm"),
-                    format!("no isogeometric leaflet from these points: {e}"),
-                );
+        LeafletModelName::Iga => {
+            let degree = rod_degree(raw, IGA_DEFAULT_DEGREE, lp, ctx);
+            let mut elements = [0usize; 2];
+            for side in Side::BOTH {
+                let own = raw.sides.get(side.as_str()).and_then(|l| l.elements);
+                let (n, path) = match (own, raw.elements) {
+                    (Some(n), _) => (n, lp.key(side.as_str()).key("elements")),
+                    (None, Some(n)) => (n, lp.key("elements")),
+                    (None, None) => {
+                        ((IGA_DEFAULT_ELEMENTS_PER_LINK * leaflets[side as usize].links) as i64, lp.key("elements"))
+                    }
+                };
+                // The shared `leaflet.elements` is reported once, not per leaflet.
+                let shared_reported =
+                    own.is_none() && side == Side::PL && raw.sides.get("AL").is_none_or(|l| l.elements.is_none());
+                if !(1..=IGA_MAX_ELEMENTS as i64).contains(&n) && !shared_reported {
+                    ctx.err(
+                        &path,
+                        format!("{n} is out of range: expected 1 to {IGA_MAX_ELEMENTS} elements per leaflet"),
+                    );
+                }
+                elements[side as usize] = n.clamp(1, IGA_MAX_ELEMENTS as i64) as usize;
             }
+            check_rods_build(leaflets, degree, elements, lp, ctx);
+            LeafletModel::Iga(IgaMesh { degree, elements })
         }
-        return LeafletModel::Converged(AccuracyTarget { degree, force_rel, length_mm });
     }
-    if !iga {
-        if raw.degree.is_some() {
-            ctx.err(&lp.key("degree"), not_iga("degree"));
-        }
-        if raw.elements.is_some() {
-            ctx.err(&lp.key("elements"), not_iga("elements"));
-        }
-        for side in Side::BOTH {
-            if raw.sides.get(side.as_str()).is_some_and(|l| l.elements.is_some()) {
-                ctx.err(&lp.key(side.as_str()).key("elements"), not_iga("elements"));
-            }
-        }
-        return LeafletModel::Links;
+}
+
+fn not_iga(what: &str) -> String {
+    format!("`{what}` sets the isogeometric mesh: it needs leaflet.model = \"iga\"")
+}
+
+/// `leaflet.elements` and the per-leaflet `elements`, refused (they belong
+/// to `model = "iga"`).
+fn refuse_elements(raw: &RawLeaflets, lp: &FieldPath, ctx: &mut Ctx) {
+    if raw.elements.is_some() {
+        ctx.err(&lp.key("elements"), not_iga("elements"));
     }
-    let degree = raw.degree.unwrap_or(IGA_DEFAULT_DEGREE as i64);
+    for side in Side::BOTH {
+        if raw.sides.get(side.as_str()).is_some_and(|l| l.elements.is_some()) {
+            ctx.err(&lp.key(side.as_str()).key("elements"), not_iga("elements"));
+        }
+    }
+}
+
+/// `leaflet.degree` of the rods (`default` when absent), checked and
+/// clamped to 2 ..= [`IGA_MAX_DEGREE`].
+fn rod_degree(raw: &RawLeaflets, default: usize, lp: &FieldPath, ctx: &mut Ctx) -> usize {
+    let degree = raw.degree.unwrap_or(default as i64);
     if !(2..=IGA_MAX_DEGREE as i64).contains(&degree) {
         ctx.err(
             &lp.key("degree"),
@@ -118,35 +134,20 @@ pub(super) fn build_leaflet_model(
             ),
         );
     }
-    let mut elements = [0usize; 2];
-    for side in Side::BOTH {
-        let own = raw.sides.get(side.as_str()).and_then(|l| l.elements);
-        let (n, path) = match (own, raw.elements) {
-            (Some(n), _) => (n, lp.key(side.as_str()).key("elements")),
-            (None, Some(n)) => (n, lp.key("elements")),
-            (None, None) => {
-                ((IGA_DEFAULT_ELEMENTS_PER_LINK * leaflets[side as usize].links) as i64, lp.key("elements"))
-            }
-        };
-        // The shared `leaflet.elements` is reported once, not per leaflet.
-        let shared_reported =
-            own.is_none() && side == Side::PL && raw.sides.get("AL").is_none_or(|l| l.elements.is_none());
-        if !(1..=IGA_MAX_ELEMENTS as i64).contains(&n) && !shared_reported {
-            ctx.err(&path, format!("{n} is out of range: expected 1 to {IGA_MAX_ELEMENTS} elements per leaflet"));
-        }
-        elements[side as usize] = n.clamp(1, IGA_MAX_ELEMENTS as i64) as usize;
-    }
-    let degree = degree.clamp(2, IGA_MAX_DEGREE as i64) as usize;
-    // The rods must be buildable from the points (they are, for distinct
-    // points; a failure here is reported rather than met in the solver).
+    degree.clamp(2, IGA_MAX_DEGREE as i64) as usize
+}
+
+/// The rods must be buildable from the points (they are, for distinct
+/// points; a failure here is reported rather than met in the solver).
+fn check_rods_build(leaflets: &[Leaflet; 2], degree: usize, elements: [usize; 2], lp: &FieldPath, ctx: &mut Ctx) {
     for (side, l) in Side::BOTH.iter().zip(leaflets) {
-        let built = iga_reference(&l.points_mm, &l.stations, degree, elements[*side as usize])
+        let built = RestShape::new(&l.points_mm)
+            .and_then(|shape| iga_reference(&shape, &l.points_mm, &l.stations, degree, elements[*side as usize]))
             .and_then(|(c, _)| Rod::leaflet(c, l.modulus_mpa, l.thickness_mm, 1.0));
         if let Err(e) = built {
             ctx.err(&lp.key(side.as_str()).key("points_mm"), format!("no isogeometric leaflet from these points: {e}"));
         }
     }
-    LeafletModel::Iga(IgaMesh { degree, elements })
 }
 
 pub(super) fn build_leaflet(side: Side, l: &RawLeaflet, iga: bool, p: &FieldPath, ctx: &mut Ctx) -> Option<Leaflet> {
