@@ -77,11 +77,7 @@ fn cubic_rods_on_80_elements_agree_with_the_reference_with_free_edge_chordae() {
     // No contact in the reference: the leaflets must stay far apart.
     assert!(r.min_leaflet_distance > 5.0, "leaflets {:.2} mm apart", r.min_leaflet_distance);
     let case = sc.case(Some((3, 80))).unwrap();
-    let mut sim = Simulator::build(&case, Mode::Mechanical);
-    let rep = sim.solve_from_rest();
-    assert!(rep.status.is_converged(), "{rep:?}");
-    let f = sim.segment_forces();
-    let forces: Vec<f64> = sim.network().chordae.iter().take(case.chordae.len()).map(|c| c.force(&f)).collect();
+    let forces = rod_forces(&case);
     let d = max_relative_difference(&forces, &r.chorda_forces);
     assert!(d < 1e-6, "cubic, 80 elements: {forces:?} against the reference {:?} ({d:e})", r.chorda_forces);
 }
@@ -100,23 +96,23 @@ fn a_chorda_stretched_at_rest_is_followed_from_the_stress_free_state() {
     let sc = StudyCase::FreeEdge;
     let r = solve_case(&shorten(sc.case(None).unwrap()), stations_equal_arc, STEPS).unwrap();
     let case = shorten(sc.case(Some((3, 80))).unwrap());
-    let mut sim = Simulator::build(&case, Mode::Mechanical);
-    let rep = sim.solve_from_rest();
-    assert!(rep.status.is_converged(), "{rep:?}");
-    let f = sim.segment_forces();
-    let forces: Vec<f64> = sim.network().chordae.iter().take(case.chordae.len()).map(|c| c.force(&f)).collect();
+    let forces = rod_forces(&case);
     let d = max_relative_difference(&forces, &r.chorda_forces);
     assert!(d < 1e-6, "cubic, 80 elements: {forces:?} against the reference {:?} ({d:e})", r.chorda_forces);
 }
 
-/// Chordal forces of `sc` on cubic rods of `e` elements per leaflet.
-fn cubic_forces(sc: StudyCase, e: usize) -> Vec<f64> {
-    let case = sc.case(Some((3, e))).unwrap();
-    let mut sim = Simulator::build(&case, Mode::Mechanical);
+/// The chordal forces of `case` solved from rest through the simulator.
+fn rod_forces(case: &chordplan::case::Case) -> Vec<f64> {
+    let mut sim = Simulator::build(case, Mode::Mechanical);
     let rep = sim.solve_from_rest();
-    assert!(rep.status.is_converged(), "{}: {rep:?}", sc.name());
+    assert!(rep.status.is_converged(), "{}: {rep:?}", case.name);
     let f = sim.segment_forces();
     sim.network().chordae.iter().take(case.chordae.len()).map(|c| c.force(&f)).collect()
+}
+
+/// Chordal forces of `sc` on cubic rods of `e` elements per leaflet.
+fn cubic_forces(sc: StudyCase, e: usize) -> Vec<f64> {
+    rod_forces(&sc.case(Some((3, e))).unwrap())
 }
 
 #[test]
