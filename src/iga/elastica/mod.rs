@@ -22,6 +22,7 @@
 use crate::{Real, Vec2};
 
 pub mod leaflet;
+pub mod study;
 
 /// Carlson's R_F(x, y, z) by duplication, relative error ~1e-16.
 pub fn carlson_rf(x: Real, y: Real, z: Real) -> Real {
