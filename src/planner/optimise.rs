@@ -284,3 +284,56 @@ impl<'a> CostFunction for &Cost<'a> {
         Ok(self.value(p))
     }
 }
+
+/// Half-width of the window [`refine`] scans around its start, mm.
+pub const REFINE_WINDOW_MM: Real = 3.0;
+
+/// The optimum of the evaluator's lengths near `start`, an optimum of the
+/// same layout on another model (the second stage of a multi-fidelity plan,
+/// `super::search`): one neochord, the [`scan`] of
+/// `start` ± [`REFINE_WINDOW_MM`] (within `bounds`) and Brent's method
+/// between the neighbours of its best probe, or the whole [`optimise`] when
+/// that best probe lies on an edge of the window that is not a bound (the
+/// optimum may be further); several neochordae, the sequential quadratic
+/// steps from `start` alone. The same answer as [`optimise`] whenever the
+/// optimum of this model is within the window of `start` and the objective
+/// has no better piece outside it.
+pub fn refine(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), tol: Real) -> Optimum {
+    let k = start.len();
+    if k != 1 {
+        if k == 0 {
+            return optimise(ev, start, bounds, tol);
+        }
+        let plan = ev.plan().clone();
+        let mut val = |ev: &mut Evaluator, l: &[Real]| {
+            let m = ev.eval_robust(l, tol);
+            (m.penalised(&plan), m)
+        };
+        let r = super::sqp::minimise(ev, start, bounds, &mut val);
+        return Optimum { lengths: r.lengths, metrics: r.metrics, value: r.value };
+    }
+    let (lo, hi) = bounds;
+    let s = start[0].clamp(lo, hi);
+    let window = ((s - REFINE_WINDOW_MM).max(lo), (s + REFINE_WINDOW_MM).min(hi));
+    let edge = {
+        let cost = Cost { ev: RefCell::new(&mut *ev), bounds, tol, best: RefCell::new(None) };
+        let probes = scan(&cost, window);
+        let ib = (0..probes.len()).min_by(|&a, &b| probes[a].value.total_cmp(&probes[b].value)).unwrap_or(0);
+        let at_open_edge = (ib == 0 && window.0 > lo) || (ib + 1 == probes.len() && window.1 < hi);
+        if !at_open_edge {
+            let a = probes[ib.saturating_sub(1)].length;
+            let b = probes[(ib + 1).min(probes.len() - 1)].length;
+            if b > a {
+                let solver = BrentOpt::new(a, b).set_tolerance(1e-6, 1e-3);
+                let _ = Executor::new(Cost1(&cost), solver).configure(|s| s.max_iters(40)).run();
+            }
+            cost.best.into_inner()
+        } else {
+            None
+        }
+    };
+    match edge {
+        Some((value, lengths, metrics)) => Optimum { lengths, metrics, value },
+        None => optimise(ev, start, bounds, tol),
+    }
+}

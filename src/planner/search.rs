@@ -109,7 +109,7 @@ pub const SCREEN_SAMPLES: usize = 50;
 /// Samples of the first stage of a plan's Monte Carlo (the screening run's,
 /// reused): a plan whose P(success) interval lies below `min_success` after
 /// them cannot qualify and is only completed to the full count if it is
-/// shown.
+/// shown and meets the limits at its lengths.
 pub const FIRST_STAGE_SAMPLES: usize = 50;
 
 /// A layout after its nominal optimisation.
@@ -129,6 +129,14 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     let base = base_checked(case)?;
     let loads = evaluate::load_cases(case).map_err(|e| PlanError::LoadCase(case.source.display().to_string(), e))?;
     let path = evaluate::base_path(&base);
+    // Multi-fidelity (module docs): the layouts are screened on the link
+    // chain over the same stations when the case is solved on converged
+    // rods, and every candidate that is finished is re-optimised on them.
+    let screen_model = screening_model(case);
+    let (s_case, s_base, s_path) = match &screen_model {
+        Some(s) => (&s.case, &s.base, s.path.clone()),
+        None => (case, &base, path.clone()),
+    };
     let stages = layout::enumerate(case);
     let total: usize = stages.iter().map(|s| s.len()).sum();
     let pb = progress_bar(total, settings.progress);
@@ -145,9 +153,9 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         let results: Vec<(Candidate, usize, bool)> = stage
             .par_iter()
             .map(|lay| {
-                let mut ev = Evaluator::new(case, &base, lay);
+                let mut ev = Evaluator::new(s_case, s_base, lay);
                 ev.set_load_cases(&loads);
-                ev.set_base_path(path.clone());
+                ev.set_base_path(s_path.clone());
                 let cuts_key = format!("{:?}", lay.cuts);
                 let start: Vec<Real> = lay
                     .neos
@@ -203,7 +211,7 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     if plan.objective == Objective::Pareto {
         mark_pareto(&mut all, |c| &c.metrics, |c| &mut c.pareto);
     }
-    let best_objective = all.iter().filter(|c| c.metrics.feasible).map(|c| c.objective).reduce(Real::min);
+    let mut best_objective = all.iter().filter(|c| c.metrics.feasible).map(|c| c.objective).reduce(Real::min);
     // Candidates: feasible by nominal objective, then infeasible by
     // violation; enumeration order breaks ties.
     all.sort_by(|a, b| rank::by_nominal(&a.metrics, a.objective, &b.metrics, b.objective).then(a.order.cmp(&b.order)));
@@ -220,7 +228,16 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         screen: screen.as_ref(),
         loads: &loads,
         path: path.clone(),
+        refine: screen_model.is_some(),
     };
+    // The fine optima of the finished candidates (multi-fidelity: the
+    // best objective is theirs, not the screening model's).
+    let mut fine_best: Option<Real> = None;
+    // The smallest ratio of a finished candidate's objective to its
+    // screening objective: the next candidate's screening objective times
+    // it bounds what that candidate can reach when the table is full.
+    let mut ratio: Real = 1.0;
+
     let mut done: Vec<Ranked> = Vec::new();
     let mut i = 0;
     // Feasible candidates in objective order until `top` plans qualify and
@@ -229,13 +246,19 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     let cap = finish_cap(top);
     while i < n_feasible && i < cap {
         let j = (i + batch).min(n_feasible).min(cap);
-        let res: Vec<(Ranked, usize)> = all[i..j].par_iter().map(|c| ctx.finish(c)).collect();
-        for (r, s) in res {
-            solves += s;
-            done.push(r);
+        let res: Vec<Finished> = all[i..j].par_iter().map(|c| ctx.finish(c)).collect();
+        for (f, c) in res.into_iter().zip(&all[i..j]) {
+            solves += f.solves;
+            note_fine(c.objective, f.fine, &mut fine_best, &mut ratio);
+            match f.ranked {
+                Some(r) => done.push(r),
+                None => folded += 1,
+            }
         }
         i = j;
-        if i < n_feasible && enough(&done, top, plan.tie_rel, all[i].objective) {
+        let next =
+            if ctx.refine { all[i.min(all.len() - 1)].objective * ratio } else { all[i.min(all.len() - 1)].objective };
+        if i < n_feasible && enough(&done, top, plan.tie_rel, next) {
             break;
         }
     }
@@ -245,11 +268,18 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     if qualifying < top {
         let room = top - qualifying;
         let rest: Vec<&Candidate> = all[n_feasible..].iter().take(room).collect();
-        let res: Vec<(Ranked, usize)> = rest.par_iter().map(|c| ctx.finish(c)).collect();
-        for (r, s) in res {
-            solves += s;
-            done.push(r);
+        let res: Vec<Finished> = rest.par_iter().map(|c| ctx.finish(c)).collect();
+        for (f, c) in res.into_iter().zip(&rest) {
+            solves += f.solves;
+            note_fine(c.objective, f.fine, &mut fine_best, &mut ratio);
+            match f.ranked {
+                Some(r) => done.push(r),
+                None => folded += 1,
+            }
         }
+    }
+    if ctx.refine {
+        best_objective = fine_best;
     }
     if plan.objective == Objective::Pareto {
         mark_pareto(&mut done, |r| &r.metrics, |r| &mut r.pareto);
@@ -271,13 +301,17 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     let missing: Vec<bool> = done.iter().map(|r| !windowed.contains(&r.order)).collect();
     solves += add_windows(&ctx, &mut done, &missing);
     rank::rank(&mut done, plan.tie_rel);
-    // Complete the Monte Carlo of the shown plans that stopped early, so
-    // every shown P(success) is over the full count.
+    // Complete the Monte Carlo of the shown plans that stopped early and
+    // meet the limits at their lengths, so every P(success) that can
+    // qualify a plan is over the full count.
     if let Some(d) = draws.as_ref() {
         let completed: Vec<Option<(Option<Risk>, usize)>> = done
             .par_iter()
             .map(|r| {
-                let short = r.risk.as_ref().is_some_and(|k| k.samples < d.len());
+                // A plan that fails at its own lengths cannot qualify
+                // whatever its samples say: its first stage stands (its
+                // interval says how wide it is).
+                let short = r.metrics.feasible && r.risk.as_ref().is_some_and(|k| k.samples < d.len());
                 short.then(|| {
                     let mut ev = Evaluator::new(case, &base, &r.layout);
                     ev.set_load_cases(&loads);
@@ -330,6 +364,41 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     })
 }
 
+/// Records a finished candidate's fine optimum `fine` (feasible there)
+/// against its screening objective `screened`: the best fine optimum and
+/// the smallest fine-to-screening ratio so far.
+fn note_fine(screened: Real, fine: Option<Real>, best: &mut Option<Real>, ratio: &mut Real) {
+    if let Some(f) = fine {
+        *best = Some(best.map_or(f, |b| b.min(f)));
+        if screened > 0.0 && f > 0.0 {
+            *ratio = ratio.min(f / screened);
+        }
+    }
+}
+
+/// The screening model of a multi-fidelity plan and its base valve.
+struct Screen {
+    case: Case,
+    base: Simulator,
+    path: std::sync::Arc<crate::mechanics::mechanical::BasePath>,
+}
+
+/// The model a plan screens its layouts on (module docs): the link chain
+/// over the case's stations when the case is solved on converged rods
+/// (its accuracy record says `converged`) and that chain's valve solves at
+/// peak pressure; otherwise none (the plan runs on the case's model alone).
+fn screening_model(case: &Case) -> Option<Screen> {
+    let converged = case.accuracy.as_ref().is_some_and(|a| a.mode == "converged")
+        || matches!(case.leaflet_model, crate::case::LeafletModel::Converged(_));
+    if !converged {
+        return None;
+    }
+    let c = crate::mechanics::leaflets::link_chain::with_links(case, 1);
+    let base = base_checked(&c).ok()?;
+    let path = evaluate::base_path(&base);
+    Some(Screen { case: c, base, path })
+}
+
 /// Computes the windows ([`Finish::windows`]) of the plans marked in `which`,
 /// in parallel; returns the solves done.
 fn add_windows(ctx: &Finish, plans: &mut [Ranked], which: &[bool]) -> usize {
@@ -368,6 +437,18 @@ fn enough(done: &[Ranked], top: usize, tie_rel: Real, next: Real) -> bool {
     }
 }
 
+/// A finished candidate ([`Finish::finish`]).
+struct Finished {
+    /// The plan; `None` when, re-optimised on the fine model, a neochord
+    /// or cut of it changes nothing measurable there (folded: its
+    /// sub-layout stands for it).
+    ranked: Option<Ranked>,
+    solves: usize,
+    /// Its nominal optimum objective on the model it was finished on, when
+    /// feasible there.
+    fine: Option<Real>,
+}
+
 /// What finishing a candidate needs.
 struct Finish<'a> {
     case: &'a Case,
@@ -377,6 +458,9 @@ struct Finish<'a> {
     screen: Option<&'a Draws>,
     loads: &'a [(String, Real)],
     path: std::sync::Arc<crate::mechanics::mechanical::BasePath>,
+    /// Multi-fidelity: the candidates come from the screening model and are
+    /// re-optimised here ([`optimise::refine`]) before they are finished.
+    refine: bool,
 }
 
 impl Finish<'_> {
@@ -384,14 +468,38 @@ impl Finish<'_> {
     /// with a Monte Carlo), its numbers there (from rest), its risk and
     /// whether it qualifies; its windows are left to [`Finish::windows`]
     /// (only the plans that can be shown need them). Returns the solves
-    /// done too.
-    fn finish(&self, c: &Candidate) -> (Ranked, usize) {
+    /// done too, and the candidate's nominal optimum objective on this
+    /// model when it is feasible there.
+    fn finish(&self, screened: &Candidate) -> Finished {
         let plan = self.plan;
         let tol = plan.length_tolerance_mm;
-        let mut ev = Evaluator::new(self.case, self.base, &c.layout);
+        let mut ev = Evaluator::new(self.case, self.base, &screened.layout);
         ev.set_load_cases(self.loads);
         ev.set_base_path(self.path.clone());
-        ev.canonical = true;
+        let refined;
+        let mut folded = false;
+        let c = if self.refine {
+            let opt = optimise::refine(&mut ev, &screened.lengths, plan.length_mm, tol);
+            ev.canonical = true;
+            let metrics = ev.eval_robust(&opt.lengths, tol);
+            folded = metrics.status.is_converged()
+                && (metrics.neo_forces_n.iter().any(|f| *f < MEANINGFUL_FORCE_N)
+                    || ev.cut_forces(&screened.layout).iter().any(|f| *f < MEANINGFUL_FORCE_N));
+            let mut layout = screened.layout.clone();
+            for (n, len) in layout.neos.iter_mut().zip(&opt.lengths) {
+                n.length_mm = *len;
+            }
+            let objective = metrics.objective(plan);
+            refined = Candidate { layout, lengths: opt.lengths, metrics, objective, ..screened.clone() };
+            &refined
+        } else {
+            ev.canonical = true;
+            screened
+        };
+        let fine = (c.metrics.feasible && !folded).then_some(c.objective);
+        if folded {
+            return Finished { ranked: None, solves: ev.solves, fine };
+        }
         let mut lengths = c.lengths.clone();
         if c.metrics.feasible
             && !lengths.is_empty()
@@ -431,8 +539,8 @@ impl Finish<'_> {
             n.length_mm = *l;
         }
         let objective = metrics.objective(plan);
-        (
-            Ranked {
+        Finished {
+            ranked: Some(Ranked {
                 rank: 0,
                 layout,
                 metrics,
@@ -445,9 +553,10 @@ impl Finish<'_> {
                 risk,
                 qualifies,
                 tie_group: None,
-            },
-            ev.solves,
-        )
+            }),
+            solves: ev.solves,
+            fine,
+        }
     }
 }
 
