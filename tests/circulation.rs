@@ -193,11 +193,13 @@ fn load_case_peaks_follow_the_circulation() {
 /// problems/hypertensive-broken-marginal-pl.toml: planned without its load
 /// case, some of the top plans hold at rest and fail at the hypertensive
 /// peak (`compare` on the case with its load case says so, naming it);
-/// planned with it, every feasible plan holds in both.
+/// planned with it, every feasible plan holds in both. On the link chain:
+/// the load-case logic is the subject, and on the converged rods no layout
+/// of this valve meets the coaptation limit even at rest.
 #[test]
 fn a_plan_that_holds_at_rest_fails_in_the_hypertensive_load_case() {
     let dir = scratch("circ_hypertensive");
-    let path = problems().join("hypertensive-broken-marginal-pl.toml");
+    let path = common::links_copy(&problems().join("hypertensive-broken-marginal-pl.toml"), &dir);
     let text = std::fs::read_to_string(&path).unwrap();
     let i = text.find("[[load_case]]").unwrap();
     let j = text[i + 5..].find("\n[").map(|k| k + i + 5).unwrap_or(text.len());

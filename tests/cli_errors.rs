@@ -194,11 +194,11 @@ fn cases() -> Vec<(&'static str, String, &'static str, &'static str, &'static st
             "expected 1 to 200 elements",
         ),
         (
-            "a mesh without the isogeometric model",
-            format!("{BASE}[leaflet]\ndegree = 3\n"),
+            "a rod degree with the link chain",
+            format!("{BASE}[leaflet]\nmodel = \"links\"\ndegree = 3\n"),
             "leaflet.degree",
             "degree = 3",
-            "needs leaflet.model = \"iga\"",
+            "needs leaflet.model = \"converged\" or \"iga\"",
         ),
         (
             "rest lengths do not match segments",

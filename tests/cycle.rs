@@ -93,7 +93,15 @@ fn dissipation_is_non_negative_and_zero_for_elastic_laws() {
     assert!(r.energy.dissipated_mj > 0.0);
     // On the intact valve over a cycle the pressure's work is what the
     // dashpots dissipate (the annulus is fixed and the state nearly returns).
-    let c = case::load(&problems().join("intact.toml")).unwrap();
+    // On the link chain: on the converged rods the reference valve's rest
+    // curves sit 0.715 mm apart in the coaptation zone where the contact
+    // gap is 1.0 mm, so the rest state is not an equilibrium; the t = 0
+    // solve swings the anterior leaflet off and it snaps back at the onset
+    // of systole, a step the trapezoid rule misprices (W - D = 0.013 mJ at
+    // dt 1 ms, D = 0.0034 mJ; docs/iga.md). With a rest that keeps the gap
+    // the rods balance too (`rod_pressure_work_balances_dissipation_when_the_rest_keeps_the_gap`).
+    let text = std::fs::read_to_string(problems().join("intact.toml")).unwrap();
+    let c = case_from(&links_text(&text));
     let r = cycle::run(&c, Mode::Mechanical, &CycleSettings::default()).unwrap();
     assert_eq!(r.report.status, Status::Converged);
     let (w, d) = (r.energy.work_pressure_mj, r.energy.dissipated_mj);
@@ -113,12 +121,19 @@ fn frames_cover_the_whole_period() {
     assert!(r.steps[0].chorda_forces.iter().all(|f| *f < 1e-12));
 }
 
-/// problems/cascade-disease.toml: at 150 mmHg with disease-level strength
-/// one marginal chorda ruptures and its load breaks the next one; the run
-/// goes on to the end of the period.
+/// The cascade scenario on the link chain it was written for (on the
+/// converged rods, the default, no chorda ruptures:
+/// [`the_cascade_does_not_happen_on_the_converged_valve`]).
+fn cascade_on_links(dir: &str) -> std::path::PathBuf {
+    links_copy(&problems().join("cascade-disease.toml"), &scratch(dir))
+}
+
+/// problems/cascade-disease.toml on the link chain: at 150 mmHg with
+/// disease-level strength one marginal chorda ruptures and its load breaks
+/// the next one; the run goes on to the end of the period.
 #[test]
 fn rupture_cascade_on_a_problem() {
-    let c = case::load(&problems().join("cascade-disease.toml")).unwrap();
+    let c = case::load(&cascade_on_links("cycle_cascade_links")).unwrap();
     let r = cycle::run(&c, Mode::Mechanical, &CycleSettings::default()).unwrap();
     assert_eq!(r.report.status, Status::Converged, "{:?}", r.report);
     assert!(r.events.len() >= 2, "{:?}", r.events);
@@ -144,7 +159,7 @@ fn rupture_cascade_on_a_problem() {
 /// each event is where F reaches F*.
 #[test]
 fn rupture_is_located_where_the_force_reaches_its_limit() {
-    let case = problems().join("cascade-disease.toml");
+    let case = cascade_on_links("cycle_located_links");
     let o = run(&["simulate", case.to_str().unwrap(), "--cycle", "--every", "1000", "--json", "-"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -163,7 +178,7 @@ fn rupture_is_located_where_the_force_reaches_its_limit() {
 #[test]
 fn cycle_from_the_cli() {
     let dir = scratch("cycle_cli");
-    let case = problems().join("cascade-disease.toml");
+    let case = links_copy(&problems().join("cascade-disease.toml"), &dir);
     let o = run(&[
         "simulate",
         case.to_str().unwrap(),
@@ -192,6 +207,30 @@ fn cycle_from_the_cli() {
     let o =
         run(&["simulate", echo.to_str().unwrap(), "--mode", "kinematic", "--cycle", "--json", "-", "--every", "70"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The claim of problems/cascade-disease.toml does not hold on the
+/// converged rods (the default since issue 24): the same valve, pressure
+/// and strengths carry the load with no chorda past its critical force
+/// (largest F/F* about 0.84, at A-basal's side of the valve), so there is
+/// no rupture and no cascade; the link chain's cascade came from its
+/// discretisation error (its forces are 5-9 % off). The problem's
+/// description says so.
+#[test]
+fn the_cascade_does_not_happen_on_the_converged_valve() {
+    let c = case::load(&problems().join("cascade-disease.toml")).unwrap();
+    let r = cycle::run(&c, Mode::Mechanical, &CycleSettings::default()).unwrap();
+    assert_eq!(r.report.status, Status::Converged, "{:?}", r.report);
+    assert!(r.events.is_empty(), "{:?}", r.events);
+    let mut worst: f64 = 0.0;
+    for s in &r.steps {
+        for (f, ch) in s.chorda_forces.iter().zip(&r.net.chordae) {
+            if ch.critical_n > 0.0 {
+                worst = worst.max(f / ch.critical_n);
+            }
+        }
+    }
+    assert!(worst > 0.7 && worst < 0.95, "largest F/F* {worst}");
 }
 
 #[test]

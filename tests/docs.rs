@@ -382,9 +382,17 @@ fn every_json_field_is_documented_and_every_documented_field_is_written() {
     .unwrap();
     let bench_dir = dir.join("bench");
     std::fs::create_dir_all(&bench_dir).unwrap();
-    std::fs::write(bench_dir.join("seagull-plan.toml"), problem("seagull-plan.toml")).unwrap();
+    // Planning and the cascade on the link chain too: on the converged rods
+    // (the default) no layout of these valves meets the limits and no chorda
+    // ruptures, so the fields of feasible plans, windows and rupture events
+    // are written only on the chain (issue 24).
+    std::fs::write(bench_dir.join("seagull-plan.toml"), links_text(&problem("seagull-plan.toml"))).unwrap();
+    for name in ["hypertensive-broken-marginal-pl", "seagull-plan", "cascade-disease"] {
+        std::fs::write(dir.join(format!("{name}-links.toml")), links_text(&problem(&format!("{name}.toml")))).unwrap();
+    }
     let p = |name: &str| root.join("problems").join(name).to_string_lossy().into_owned();
-    let (hyp, seagull) = (p("hypertensive-broken-marginal-pl.toml"), p("seagull-plan.toml"));
+    let (hyp, seagull) =
+        ("hypertensive-broken-marginal-pl-links.toml".to_string(), "seagull-plan-links.toml".to_string());
     let frames = root.join("problems/frames/echo-healthy.csv").to_string_lossy().into_owned();
     let runs: Vec<(&str, Vec<String>, i32)> = vec![
         ("check", vec!["check".into(), p("regurgitation-pl.toml")], 0),
@@ -397,14 +405,33 @@ fn every_json_field_is_documented_and_every_documented_field_is_written() {
         ("simulate", vec!["simulate".into(), "flail.toml".into()], 1),
         (
             "cycle",
+            vec![
+                "simulate".into(),
+                "cascade-disease-links.toml".into(),
+                "--cycle".into(),
+                "--every".into(),
+                "200".into(),
+            ],
+            0,
+        ),
+        (
+            "cycle",
             vec!["simulate".into(), p("cascade-disease.toml"), "--cycle".into(), "--every".into(), "200".into()],
             0,
         ),
-        ("plan", vec!["plan".into(), hyp.clone(), "--samples".into(), "0".into()], 0),
+        ("plan", vec!["plan".into(), hyp, "--samples".into(), "0".into()], 0),
+        ("plan", vec!["plan".into(), p("seagull-plan.toml"), "--samples".into(), "20".into()], 1),
         ("plan", vec!["plan".into(), seagull, "--samples".into(), "20".into()], 0),
         (
             "compare",
-            vec!["compare".into(), hyp, "layouts.toml".into(), "--risk".into(), "--samples".into(), "20".into()],
+            vec![
+                "compare".into(),
+                p("hypertensive-broken-marginal-pl.toml"),
+                "layouts.toml".into(),
+                "--risk".into(),
+                "--samples".into(),
+                "20".into(),
+            ],
             0,
         ),
         ("bench", vec!["bench".into(), "bench".into()], 0),

@@ -298,7 +298,8 @@ fn check_reports_the_discretisation_estimate() {
     assert_eq!(d["meshes"][2], "iga p=3, 160/128 elements");
     assert!(d["chordae"][0]["refined_twice_force_n"].is_number(), "{d}");
     // The link chain's case: its estimate says it is far less accurate.
-    let (_, l) = json_of(&["check", problems().join("intact.toml").to_str().unwrap(), "--json", "-"]);
+    let links = common::links_copy(&problems().join("intact.toml"), &common::scratch("check_estimate_links"));
+    let (_, l) = json_of(&["check", links.to_str().unwrap(), "--json", "-"]);
     assert_eq!(l["leaflet_model"]["model"], "links");
     let d = &l["discretisation"];
     assert_eq!(d["fine"], "links 20/16");

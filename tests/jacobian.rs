@@ -40,8 +40,11 @@ fn jacobian_error(net: &Network, x: &[Vec2], dp: f64) -> (f64, f64) {
     (worst, scale)
 }
 
+/// The reference valve on the link chain (these are the chain's kernels;
+/// the rods' are checked in tests/iga_leaflet.rs).
 fn intact() -> case::Case {
-    case::load(&common::problems().join("intact.toml")).unwrap()
+    let text = std::fs::read_to_string(common::problems().join("intact.toml")).unwrap();
+    common::case_from(&common::links_text(&text))
 }
 
 proptest! {
@@ -178,7 +181,9 @@ proptest! {
     ) {
         use chordplan::mechanics::mechanical;
         use chordplan::mechanics::sensitivity::{self, RestLength};
-        let c = case::load(&common::problems().join("regurgitation-pl.toml")).unwrap();
+        // On the link chain: `active_set` reads the chain's contact.
+        let text = std::fs::read_to_string(common::problems().join("regurgitation-pl.toml")).unwrap();
+        let c = common::case_from(&common::links_text(&text));
         let mut net = Network::build(&c, Mode::Mechanical);
         let suture = chordplan::tissue::Suture::default();
         let attach_name = ["PL:8", "PL:7", "PL:6", "PL:5", "AL:10", "AL:9"][attach];

@@ -319,7 +319,9 @@ fn plan_writes_its_json_when_the_base_valve_does_not_solve() {
 fn report_takes_the_monte_carlo_options() {
     let dir = scratch("report_mc");
     let page = dir.join("s.html");
-    let case = problems().join("seagull-plan.toml");
+    // The options are the subject, and the page's exit 0 needs a plan that
+    // qualifies: on the converged rods no layout of this valve meets the limits.
+    let case = links_copy(&problems().join("seagull-plan.toml"), &dir);
     let o = run(&["report", case.to_str().unwrap(), "--samples", "50", "--seed", "9", "-o", page.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let html = std::fs::read_to_string(&page).unwrap();

@@ -51,16 +51,17 @@ fn layouts_toml(plans: &[&Value]) -> String {
     s
 }
 
-#[test]
-fn top_plans_reevaluate_to_the_same_numbers_through_compare() {
-    let dir = scratch("planner_compare");
-    let case = problems().join("regurgitation-pl.toml");
-    let (_, v) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--samples", "200"]);
+/// The plans of `case` (`extra` arguments to `plan`) re-evaluated through
+/// `compare`: the same numbers and, from the same samples, the same risk.
+fn plans_reevaluate_through_compare(case: &Path, dir: &Path, extra: &[&str], min_plans: usize, min_layouts: u64) {
+    let mut args = vec!["plan", case.to_str().unwrap(), "--json", "-", "--samples", "200"];
+    args.extend_from_slice(extra);
+    let (_, v) = json_of(&args);
     let plans: Vec<&Value> = v["plans"].as_array().unwrap().iter().collect();
-    assert!(plans.len() >= 5);
+    assert!(plans.len() >= min_plans, "{v}");
     assert_eq!(plans[0]["rank"], 1);
     assert_eq!(plans[0]["feasible"], true);
-    assert!(v["layouts_evaluated"].as_u64().unwrap() >= 79);
+    assert!(v["layouts_evaluated"].as_u64().unwrap() >= min_layouts);
     // Qualifying plans come first.
     let q: Vec<bool> = plans.iter().map(|p| p["qualifies"].as_bool().unwrap()).collect();
     assert!(q.windows(2).all(|w| w[0] || !w[1]));
@@ -93,24 +94,50 @@ fn top_plans_reevaluate_to_the_same_numbers_through_compare() {
     }
 }
 
-#[test]
-fn ranking_does_not_depend_on_the_thread_count() {
-    let case = problems().join("regurgitation-pl.toml");
-    let (_, mut a) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--threads", "1", "--samples", "200"]);
-    let (_, mut b) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--threads", "2", "--samples", "200"]);
-    a["elapsed_s"] = Value::Null;
-    b["elapsed_s"] = Value::Null;
-    assert_eq!(a, b);
+/// broken-marginal-al on the default converged rods with the coaptation
+/// target lowered to 2.5 mm, where three single-neochord layouts meet the
+/// limits (4 mm is out of reach on the rods): a cheap multi-fidelity plan.
+fn rods_case(dir: &Path) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(problems().join("broken-marginal-al.toml")).unwrap();
+    assert!(text.contains("coaptation_min_mm = 4.0"));
+    let case = dir.join("rods.toml");
+    std::fs::write(&case, text.replace("coaptation_min_mm = 4.0", "coaptation_min_mm = 2.5")).unwrap();
+    case
 }
 
-/// The planner's best is at least as good (within 0.5 %) as brute force
-/// over a 0.25 mm length grid evaluated through `compare`.
 #[test]
-fn planner_beats_a_brute_force_grid_through_compare() {
-    let dir = scratch("planner_grid");
-    let case = problems().join("broken-marginal-al.toml");
+fn top_plans_reevaluate_to_the_same_numbers_through_compare() {
+    let dir = scratch("planner_compare");
+    // Ranking and risk logic on the numbers they were derived on (79
+    // layouts; on the converged rods no layout of this valve meets the
+    // limits, so the shown plans keep their 50-sample first stage).
+    let case = links_copy(&problems().join("regurgitation-pl.toml"), &dir);
+    plans_reevaluate_through_compare(&case, &dir, &[], 5, 79);
+    // The multi-fidelity plan reports the rods' numbers, not the chain's:
+    // its feasible plans re-evaluate on the rods to the same numbers.
+    plans_reevaluate_through_compare(&rods_case(&dir), &dir, &["--top", "3"], 3, 7);
+}
+
+#[test]
+fn ranking_does_not_depend_on_the_thread_count() {
+    let dir = scratch("planner_threads");
+    // regurgitation-pl on the link chain (two-neochord layouts; on the rods
+    // it takes minutes), and the multi-fidelity plan on the rods.
+    for case in [links_copy(&problems().join("regurgitation-pl.toml"), &dir), rods_case(&dir)] {
+        let case = case.to_str().unwrap();
+        let (_, mut a) = json_of(&["plan", case, "--json", "-", "--threads", "1", "--samples", "200"]);
+        let (_, mut b) = json_of(&["plan", case, "--json", "-", "--threads", "2", "--samples", "200"]);
+        a["elapsed_s"] = Value::Null;
+        b["elapsed_s"] = Value::Null;
+        assert_eq!(a, b);
+    }
+}
+
+/// The planner's best on `case` is at least as good (within 0.5 %) as
+/// brute force over a 0.25 mm length grid evaluated through `compare`.
+fn planner_beats_the_grid(case: &Path, dir: &Path) {
     let (_, v) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--samples", "0"]);
-    let best = v["best_objective_value"].as_f64().unwrap();
+    let best = v["best_objective_value"].as_f64().unwrap_or_else(|| panic!("no feasible plan: {v}"));
     let mut s = String::new();
     for anchor in ["PMA", "PMP"] {
         for attach in ["AL:8", "AL:9", "AL:10"] {
@@ -135,7 +162,28 @@ fn planner_beats_a_brute_force_grid_through_compare() {
         .map(|l| l["peak_force_n"].as_f64().unwrap())
         .fold(f64::INFINITY, f64::min);
     assert_eq!(c["layouts"].as_array().unwrap().len(), 6 * 89 + 1);
+    assert!(grid_best.is_finite(), "the grid finds no feasible layout");
     assert!(best <= grid_best * 1.005, "planner {best} vs grid {grid_best}");
+}
+
+#[test]
+fn planner_beats_a_brute_force_grid_through_compare() {
+    let dir = scratch("planner_grid");
+    // The 1-D search is the subject, on the numbers it was derived on; on
+    // the converged rods no layout of this valve reaches 4 mm coaptation
+    // (the next test plans on them).
+    let case = links_copy(&problems().join("broken-marginal-al.toml"), &dir);
+    planner_beats_the_grid(&case, &dir);
+}
+
+/// The same on the converged rods (the default: screened on the link
+/// chain, re-optimised on the rods), with the coaptation target lowered to
+/// 2.5 mm so that some layouts are feasible on the rods (three of them; 4
+/// mm is out of reach there).
+#[test]
+fn planner_beats_a_brute_force_grid_on_the_converged_rods() {
+    let dir = scratch("planner_grid_rods");
+    planner_beats_the_grid(&rods_case(&dir), &dir);
 }
 
 /// Each plan's per-neochord windows bound its nominal feasibility: just
@@ -143,7 +191,9 @@ fn planner_beats_a_brute_force_grid_through_compare() {
 #[test]
 fn length_windows_bound_feasibility() {
     let dir = scratch("planner_window");
-    let case = problems().join("regurgitation-pl.toml");
+    // The windows' logic is the subject; on the converged rods no layout of
+    // this valve meets the limits, so there is no window to probe.
+    let case = links_copy(&problems().join("regurgitation-pl.toml"), &dir);
     let (_, v) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--samples", "0", "--top", "6"]);
     let mut s = String::new();
     let mut expect = Vec::new();
@@ -199,8 +249,9 @@ fn length_windows_bound_feasibility() {
 #[test]
 fn length_tolerance_holds_over_the_whole_band() {
     let dir = scratch("planner_tol");
-    let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml"))
-        .unwrap()
+    // The tolerance band is the subject; on the converged rods no layout of
+    // this valve meets the limits, so it is planned on the link chain.
+    let text = links_text(&std::fs::read_to_string(problems().join("regurgitation-pl.toml")).unwrap())
         .replace("length_tolerance_mm = 0.0", "length_tolerance_mm = 1.0")
         .replace("max_neochordae = 2", "max_neochordae = 1");
     let case = dir.join("tol.toml");
@@ -227,7 +278,7 @@ fn length_tolerance_holds_over_the_whole_band() {
     }
     let lay = dir.join("l.toml");
     std::fs::write(&lay, s).unwrap();
-    let plain = problems().join("regurgitation-pl.toml");
+    let plain = links_copy(&problems().join("regurgitation-pl.toml"), &dir);
     let (_, c) = json_of(&["compare", plain.to_str().unwrap(), lay.to_str().unwrap(), "--json", "-"]);
     for l in c["layouts"].as_array().unwrap() {
         assert_eq!(l["feasible"], true, "{l}");
@@ -248,7 +299,10 @@ fn length_tolerance_holds_over_the_whole_band() {
 /// the first plan: a repair that adds nothing is not ranked above it.
 #[test]
 fn no_neochord_ranks_first_where_it_qualifies() {
-    let case = problems().join("broken-marginal-al.toml");
+    // The ranking is the subject: on the link chain this valve as it is
+    // qualifies; on the converged rods it has 1.9 mm of coaptation and no
+    // layout qualifies.
+    let case = links_copy(&problems().join("broken-marginal-al.toml"), &scratch("planner_none_first"));
     let (_, v) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--samples", "300"]);
     let plans = v["plans"].as_array().unwrap();
     let none = plans
@@ -266,8 +320,9 @@ fn no_neochord_ranks_first_where_it_qualifies() {
 #[test]
 fn tie_groups_windows_and_folding() {
     let dir = scratch("planner_ties");
-    let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml"))
-        .unwrap()
+    // Tie groups need qualifying plans: on the converged rods no layout of
+    // these valves meets the limits, so they are planned on the link chain.
+    let text = links_text(&std::fs::read_to_string(problems().join("regurgitation-pl.toml")).unwrap())
         .replace("top = 10", "top = 12\nmin_success = 0.0");
     let case = dir.join("ties.toml");
     std::fs::write(&case, text).unwrap();
@@ -305,7 +360,7 @@ fn tie_groups_windows_and_folding() {
         let (o, b) = (p["objective_value"].as_f64().unwrap(), p["optimum_objective_value"].as_f64().unwrap());
         assert!(o <= b * 1.01 + 1e-12, "{p}");
     }
-    let seagull = problems().join("seagull-plan.toml");
+    let seagull = links_copy(&problems().join("seagull-plan.toml"), &dir);
     let (_, v) = json_of(&["plan", seagull.to_str().unwrap(), "--json", "-", "--samples", "0"]);
     let plans = v["plans"].as_array().unwrap();
     for a in plans {
@@ -366,8 +421,11 @@ fn coaptation_is_continuous_in_a_neochord_length() {
 #[test]
 fn length_search_finds_every_feasible_piece() {
     let dir = scratch("planner_pieces");
-    let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml"))
-        .unwrap()
+    // The 1-D search on the numbers it was derived on: on the converged rods
+    // no layout of this valve meets the limits (and 13 200 solves there are
+    // slow; planner_beats_a_brute_force_grid_on_the_converged_rods checks
+    // the rods).
+    let text = links_text(&std::fs::read_to_string(problems().join("regurgitation-pl.toml")).unwrap())
         .replace("max_neochordae = 2", "max_neochordae = 1")
         .replace("top = 10", "top = 100");
     let case = dir.join("one.toml");
@@ -450,7 +508,17 @@ fn compare_reports_failed_solves_per_layout() {
 
 #[test]
 fn bench_passes_on_problems_and_catches_a_regression() {
-    let o = run(&["bench", problems().to_str().unwrap(), "--json", "-"]);
+    // The bench's verdicts are the subject, and the problems' [expected]
+    // optima were derived on the link chain (on the converged rods no layout
+    // of them reaches 4 mm coaptation): bench runs on link-chain copies.
+    let links = scratch("bench_links");
+    for e in std::fs::read_dir(problems()).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") && std::fs::read_to_string(&p).unwrap().contains("\n[expected]") {
+            links_copy(&p, &links);
+        }
+    }
+    let o = run(&["bench", links.to_str().unwrap(), "--json", "-"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     let cases = v["cases"].as_array().unwrap();
@@ -460,7 +528,8 @@ fn bench_passes_on_problems_and_catches_a_regression() {
     }
     // An expected optimum far below what can be reached is a regression.
     let dir = scratch("bench_regressed");
-    let text = std::fs::read_to_string(problems().join("seagull-plan.toml")).unwrap();
+    let text = links_text(&std::fs::read_to_string(problems().join("seagull-plan.toml")).unwrap());
+    assert!(text.contains("best_peak_n = 0.340049"));
     let text = text.replace("best_peak_n = 0.340049", "best_peak_n = 0.2");
     std::fs::write(dir.join("s.toml"), text).unwrap();
     let o = run(&["bench", dir.to_str().unwrap(), "--json", "-"]);
@@ -473,7 +542,9 @@ fn bench_passes_on_problems_and_catches_a_regression() {
 #[test]
 fn plan_with_cycle_recheck_and_svg() {
     let dir = scratch("plan_cycle");
-    let case = problems().join("broken-marginal-al.toml");
+    // The re-check and the picture are the subject, which need qualifying
+    // plans: on the converged rods no layout of this valve meets the limits.
+    let case = links_copy(&problems().join("broken-marginal-al.toml"), &dir);
     let svg = dir.join("best.svg");
     let (code, v) = json_of(&[
         "plan",
@@ -502,7 +573,9 @@ fn plan_with_cycle_recheck_and_svg() {
 #[test]
 fn every_objective_ranks_by_its_value() {
     let dir = scratch("planner_objectives");
-    let base = std::fs::read_to_string(problems().join("regurgitation-pl.toml")).unwrap();
+    // The ranking by each objective is the subject, which needs qualifying
+    // plans: on the converged rods no layout of this valve meets the limits.
+    let base = links_text(&std::fs::read_to_string(problems().join("regurgitation-pl.toml")).unwrap());
     for obj in ["utilisation", "uniform", "weighted", "pareto"] {
         let text = base.replace(
             "objective = \"peak\"",
@@ -561,8 +634,11 @@ fn every_objective_ranks_by_its_value() {
 /// step (0.25 mm) from both edges, or a quarter of the window.
 #[test]
 fn nominal_lengths_are_not_on_the_window_edge() {
+    let dir = scratch("planner_nominal");
     for name in ["regurgitation-pl.toml", "broken-marginal-al.toml"] {
-        let case = problems().join(name);
+        // The sewing margin is the subject, which needs feasible plans: on
+        // the converged rods no layout of these valves meets the limits.
+        let case = links_copy(&problems().join(name), &dir);
         let (code, v) = json_of(&["plan", case.to_str().unwrap(), "--json", "-", "--top", "10", "--samples", "0"]);
         assert_eq!(code, Some(0), "{name}");
         let mut checked = 0;
@@ -587,22 +663,33 @@ fn nominal_lengths_are_not_on_the_window_edge() {
 }
 
 /// `plan` says when the leaflets' discretisation is coarser than the
-/// margins it judges plans by: on the paper's 10/8 links of
-/// regurgitation-pl the estimated coaptation error is over 0.5 mm (the
-/// converged valve has about 2.5 mm less), and the warning names it; on
-/// cubic rods of 40/32 elements there is no warning.
+/// margins it judges plans by, when a case forces a fixed model: on the
+/// paper's 10/8 links of regurgitation-pl the estimated coaptation error is
+/// over 0.5 mm (the converged valve has about 2.5 mm less), and the warning
+/// names it; on cubic rods of 40/32 elements there is no warning. The
+/// default model meets its accuracy target by construction, so a plan on it
+/// prints no such warning (src/cli/plan.rs does not estimate it).
 #[test]
 fn plan_warns_when_the_leaflet_discretisation_is_coarse() {
     use chordplan::mechanics::discretisation::estimate;
     use chordplan::report::table::discretisation_warning;
-    let o = run(&["plan", problems().join("regurgitation-pl.toml").to_str().unwrap(), "--samples", "0"]);
+    let dir = scratch("planner_coarse");
+    let links = links_copy(&problems().join("regurgitation-pl.toml"), &dir);
+    let o = run(&["plan", links.to_str().unwrap(), "--samples", "0"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("coarse for this valve") && err.contains("coaptation error of +"), "{err}");
-    let q = run(&["plan", problems().join("regurgitation-pl.toml").to_str().unwrap(), "--samples", "0", "--quiet"]);
+    let q = run(&["plan", links.to_str().unwrap(), "--samples", "0", "--quiet"]);
     assert!(q.stderr.is_empty(), "{}", String::from_utf8_lossy(&q.stderr));
-    let links = chordplan::case::load(&problems().join("regurgitation-pl.toml")).unwrap();
-    let e = estimate(&links).unwrap();
+    let e = estimate(&chordplan::case::load(&links).unwrap()).unwrap();
     assert!(e.coaptation_error_mm > 0.5, "{}", e.coaptation_error_mm);
+    // The default (converged) model: no warning, where the same valve on the
+    // links gets one (broken-marginal-al: a plan on the rods is cheap there).
+    let bm = problems().join("broken-marginal-al.toml");
+    let o = run(&["plan", links_copy(&bm, &dir).to_str().unwrap(), "--samples", "0"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("coarse for this valve"));
+    let o = run(&["plan", bm.to_str().unwrap(), "--samples", "0"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!err.contains("coarse"), "{err}");
     let text = std::fs::read_to_string(problems().join("regurgitation-pl.toml")).unwrap().replacen(
         "[leaflet.AL]",
         "[leaflet]\nmodel = \"iga\"\nelements = 40\n\n[leaflet.AL]",
@@ -622,7 +709,9 @@ fn plan_warns_when_the_leaflet_discretisation_is_coarse() {
 /// window, ordered inside each tie group as the ranking says.
 #[test]
 fn a_short_table_is_the_head_of_a_long_one() {
-    let case = problems().join("regurgitation-pl.toml");
+    // Windows need feasible plans: on the converged rods no layout of this
+    // valve meets the limits, so it is planned on the link chain.
+    let case = links_copy(&problems().join("regurgitation-pl.toml"), &scratch("planner_head"));
     let case = case.to_str().unwrap();
     let (_, short) = json_of(&["plan", case, "--json", "-", "--samples", "0", "--top", "3"]);
     let (_, long) = json_of(&["plan", case, "--json", "-", "--samples", "0", "--top", "10"]);

@@ -58,10 +58,21 @@ fn page_errors(log: &str) -> Vec<&str> {
 fn report_page_in_a_headless_browser() {
     let dir = scratch("report-page");
     let page = dir.join("report.html");
-    let case = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/broken-marginal-al.toml");
+    let valve = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/broken-marginal-al.toml");
+    // The page needs qualifying plans and is checked for the links' caveat:
+    // on the converged rods no layout of this valve meets the limits.
+    let case = links_copy(&valve, &dir);
     let r = run(&["report", case.to_str().unwrap(), "-o", page.to_str().unwrap()]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let html = std::fs::read_to_string(&page).unwrap();
+
+    // On the default converged rods the page is written (exit 1 while no
+    // plan qualifies) and carries no discretisation caveat.
+    let rods = dir.join("rods.html");
+    let r = run(&["report", valve.to_str().unwrap(), "-o", rods.to_str().unwrap()]);
+    assert!(matches!(r.status.code(), Some(0 | 1)), "{}", String::from_utf8_lossy(&r.stderr));
+    let rods = std::fs::read_to_string(&rods).unwrap();
+    assert!(rods.contains("id=\"plan-table\"") && !rods.contains("class=\"caveat\""));
 
     // The console check can fail: a page that logs an error is caught.
     let bad = dir.join("bad.html");

@@ -97,7 +97,9 @@ fn monte_carlo_error_shrinks_as_one_over_root_n() {
     // the closed form, over 16 seeds, at N = 100 and N = 1600: the ratio is
     // sqrt(16) = 4 for an unbiased estimator.
     let dir = scratch("risk_sqrt_n");
-    let path = fstar_only_case(&dir, "");
+    // The estimator's convergence is the subject; it needs 0.1 < p < 0.9,
+    // and on the converged rods this chorda's P(rupture) is about 0.07.
+    let path = links_copy(&fstar_only_case(&dir, ""), &dir);
     let mut c = case::load(&path).unwrap();
     let truth = {
         c.uncertainty.samples = 20000;

@@ -12,14 +12,68 @@ use chordplan::mechanics::simulate::{self, Outcome};
 use chordplan::{MMHG_TO_N_PER_MM2, Vec2};
 use common::*;
 
+/// A problem on the paper's link chain (`model = "links"`): the paper's
+/// scenarios were computed on it, and so are these tests (issue 24). What
+/// of them holds on the converged rods, the default, is
+/// [`paper_scenarios_on_the_converged_valve`].
 fn load(name: &str) -> Case {
+    let path = problems().join(name);
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{e}"));
+    case::parse(&links_text(&text), &path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A problem as shipped (the converged rods).
+fn load_default(name: &str) -> Case {
     case::load(&problems().join(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn solve(name: &str) -> Outcome {
-    let o = simulate::static_solve(&load(name), Mode::Mechanical);
+    solve_case(name, &load(name))
+}
+
+fn solve_case(name: &str, c: &Case) -> Outcome {
+    let o = simulate::static_solve(c, Mode::Mechanical);
     assert_eq!(o.report.status, Status::Converged, "{name}: {:?}", o.report);
     o
+}
+
+/// The paper's section 5 claims re-checked on the converged rods (issue
+/// 24, deliverable 5): each one's direction holds, some magnitudes do not,
+/// and one claim fails. Measured: a broken marginal chorda raises its
+/// neighbours by 9-30 % (the chain: more than 10 % each; A-marg-1 rises
+/// 8.8 % on the rods); four neochordae lower the margin's load cv by 8.5 %
+/// (0.859 -> 0.786; the chain: more than 20 %) and its peak; the intact
+/// reference valve coapts over 1.9 mm, not the 4 mm the chain gave, so
+/// "intact >= 4 mm, broken posterior marginals < 4 mm" fails on its first
+/// half (coaptation still falls, 1.92 -> 1.14 mm, and prolapse rises).
+#[test]
+fn paper_scenarios_on_the_converged_valve() {
+    let solve_d = |n: &str| solve_case(n, &load_default(n));
+    let intact = solve_d("intact.toml");
+    for (file, broken, neighbours) in [
+        ("broken-marginal-al.toml", "A-marg-2", ["A-marg-1", "A-marg-3"]),
+        ("broken-marginal-pl.toml", "P-marg-2", ["P-marg-1", "P-marg-3"]),
+    ] {
+        let b = solve_d(file);
+        assert_eq!(force(&b.frames[0], broken), 0.0);
+        for n in neighbours {
+            let (fi, fb) = (force(&intact.frames[0], n), force(&b.frames[0], n));
+            assert!(fb > 1.05 * fi, "{file}: {n} {fi} -> {fb}");
+        }
+    }
+    let broken = solve_d("broken-marginal-both.toml");
+    let repaired = solve_d("neochordae-four.toml");
+    let margin = ["AL:8", "AL:9", "AL:10", "PL:6", "PL:7", "PL:8"];
+    let cv_all = |v: &[f64]| {
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt() / m
+    };
+    let (cb, cr) = (cv_all(&node_loads(&broken, &margin)), cv_all(&node_loads(&repaired, &margin)));
+    assert!(cr < 0.95 * cb && cr > 0.8 * cb, "margin cv {cb} -> {cr}");
+    let i = intact.summary.unwrap();
+    let r = solve_d("regurgitation-pl.toml").summary.unwrap();
+    assert!(i.coaptation_mm < 2.5 && r.coaptation_mm < i.coaptation_mm, "{} -> {}", i.coaptation_mm, r.coaptation_mm);
+    assert!(r.prolapse_mm > i.prolapse_mm);
 }
 
 fn force(f: &Frame, chorda: &str) -> f64 {
@@ -249,7 +303,7 @@ fn warm_resolve_matches_cold_solve() {
 /// it now converges, with the leaflet prolapsing.
 #[test]
 fn leaflet_with_all_chordae_slack_swings_until_they_engage() {
-    let mut text = std::fs::read_to_string(problems().join("intact.toml")).unwrap();
+    let mut text = links_text(&std::fs::read_to_string(problems().join("intact.toml")).unwrap());
     let c0 = case_from(&text);
     for name in ["P-marg-1", "P-marg-2", "P-marg-3", "P-basal"] {
         let ch = c0.chordae.iter().find(|c| c.name == name).unwrap();
@@ -392,7 +446,7 @@ fn neochord_length_sweeps_stay_on_one_branch() {
     use chordplan::case::Side;
     use chordplan::planner::compare::{NamedLayout, compare};
     use chordplan::planner::{Layout, NeoSpec};
-    let case = case::load(&problems().join("regurgitation-pl.toml")).unwrap();
+    let case = load("regurgitation-pl.toml");
     let pm = |name: &str| case.papillary_index(name).unwrap();
     let mut layouts = Vec::new();
     for (anchor, k, from) in [("PMP", 6, 21.4), ("PMA", 8, 20.0)] {
@@ -424,6 +478,36 @@ fn neochord_length_sweeps_stay_on_one_branch() {
                 c(0),
                 c(2)
             );
+        }
+    }
+}
+
+/// On the converged rods (the default) the resumed path is not bit for bit
+/// the solve from rest: the tangent-continuity multipliers are updated
+/// after each converged load step, and the resumed path's first update
+/// starts from the recorded step's multipliers, so the last bits differ.
+/// Measured over 135 single-neochord layouts of this valve: 59 differ, by
+/// at most 1.5e-11 mm, with the same status everywhere.
+#[test]
+fn solve_from_base_matches_the_solve_from_rest_on_the_rods() {
+    let c = load_default("regurgitation-pl.toml");
+    let base_net = Network::build(&c, Mode::Mechanical);
+    let dp = c.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
+    let mut ws = Workspace::new(&base_net);
+    let base = mechanical::BasePath::record(&base_net, dp, &mut ws);
+    let suture = chordplan::tissue::Suture::default();
+    for (a, b) in [("PMP", "PL:8"), ("PMA", "PL:7")] {
+        for k in (0..=44).step_by(4) {
+            let l = 8.0 + 0.5 * k as f64;
+            let mut net = base_net.clone();
+            net.add_neochord("N1".into(), net.node(a).unwrap(), net.node(b).unwrap(), l, suture.stiffness(l), 30.0);
+            let mut y = net.ref_pos.clone();
+            let ra = mechanical::solve_from_rest(&net, &mut y, dp, &mut ws);
+            let mut z = vec![Vec2::zeros(); y.len()];
+            let rb = mechanical::solve_from_base(&net, &base, &mut z, dp, &mut ws);
+            assert_eq!(ra.status, rb.status, "{a}>{b} at {l} mm");
+            let d = y.iter().zip(&z).take(net.names.len()).map(|(p, q)| (p - q).norm()).fold(0.0, f64::max);
+            assert!(d < 1e-9, "{a}>{b} at {l} mm: positions differ by {d:e} mm");
         }
     }
 }

@@ -9,8 +9,15 @@ use common::*;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
+/// A problem on the link chain. The VTK files' leaflet cells are the
+/// chain's links; on the converged rods (the default) the export has no
+/// leaflet cells yet (the rods have no axial members) and writes every
+/// control point and the hidden multiplier nodes as points: a known gap
+/// (issue 24's closing note), so these tests pin the format on the chain.
 fn problem(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems").join(name).to_str().unwrap().to_string()
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems").join(name);
+    let dir = scratch(&format!("vtk-links-{name}"));
+    links_copy(&src, &dir).to_str().unwrap().to_string()
 }
 
 /// A parsed legacy file: points, cells (2-point lines) and the cell arrays.

@@ -43,6 +43,8 @@ pub fn run_plan(
         }
         Err(e) => return Err(e.into()),
     };
+    // The case as planned: the check at the plans may have refined it.
+    let c = res.case.as_deref().unwrap_or(c);
     let doc = json::plan_doc(c, &res);
     if let Some(field) = finite::first_non_finite(&doc) {
         let why = format!("{}: non-finite value at {field}; no plan reported", c.source.display());
@@ -63,7 +65,10 @@ pub fn run_plan(
             write_file(p, svg::valve_svg(&o.net, f, &title).as_bytes())?;
         }
     }
+    // The exception: a case that forces a fixed model (a converged case's
+    // record already carries its estimate within the target).
     if !quiet()
+        && c.accuracy.as_ref().is_none_or(|a| a.mode != "converged")
         && let Some(w) = table::discretisation_warning(c, &chordplan::mechanics::discretisation::estimate(c))
     {
         note(&w);
@@ -71,6 +76,9 @@ pub fn run_plan(
     if !to_stdout && !quiet() {
         say(&table::plan_table(c, &res))?;
         if let Some(line) = table::accuracy_line(c) {
+            say(&format!("{line}\n"))?;
+        }
+        if let Some(line) = table::plan_check_line(&res) {
             say(&format!("{line}\n"))?;
         }
     }

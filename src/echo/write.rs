@@ -87,6 +87,13 @@ pub(crate) fn case_text(r: &Resolved) -> String {
     let _ = writeln!(s);
     let _ = writeln!(s, "# Annulus AP diameter D = {:.2} mm: {}", r.annulus.value, r.annulus.source);
     let _ = writeln!(s, "# Contact gap {:.2} mm = mean leaflet thickness.", c.gap_mm);
+    let _ = writeln!(s);
+    let _ = writeln!(s, "[leaflet]");
+    let _ = writeln!(s, "# The builder places each leaflet as the paper's link chain: straight links with a corner at");
+    let _ = writeln!(s, "# the coaptation point, the closure computed on the chain. The converged rods (the default");
+    let _ = writeln!(s, "# model, docs/iga.md) fit a smooth curve through these nodes, which rounds that corner and");
+    let _ = writeln!(s, "# closes less, so this case keeps the chain; delete the line to solve it on the rods.");
+    let _ = writeln!(s, "model = \"links\"");
     for side in Side::BOTH {
         let i = side as usize;
         let nodes = &r.nodes[i];

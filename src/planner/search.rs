@@ -54,6 +54,12 @@ pub struct PlanResult {
     /// Feasible candidates (after folding) and how many of them were
     /// finished: robust lengths, risk, windows ([`finish_cap`]).
     pub feasible_candidates: (usize, usize),
+    /// On converged rods: the shown plans checked on the mesh refined once.
+    pub check: Option<PlanCheck>,
+    /// The case as planned when the check made the plan run again on a
+    /// finer mesh (its accuracy record says so); None when it is the
+    /// case given.
+    pub case: Option<Box<Case>>,
 }
 
 /// Why a plan cannot run.
@@ -96,10 +102,132 @@ pub fn plan(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanErro
                 .num_threads(n.max(1))
                 .build()
                 .map_err(|e| PlanError::Threads(n, e.to_string()))?;
-            pool.install(|| plan_inner(case, settings))
+            pool.install(|| plan_verified(case, settings))
         }
-        None => plan_inner(case, settings),
+        None => plan_verified(case, settings),
     }
+}
+
+/// The accuracy check of a plan on converged rods at its own answers: the
+/// shown plans re-solved at their lengths on a mesh refined once (twice
+/// the elements). The mesh was chosen on the valve as given; a repair can
+/// move the contact where that mesh is coarser than the target allows
+/// (a neochord at a free edge: on `regurgitation-pl` the quartic 20/16
+/// mesh put one plan's coaptation 0.3 mm from the refined answer).
+#[derive(Clone, Debug)]
+pub struct PlanCheck {
+    /// The refined mesh, e.g. `iga p=4, 40/32 elements`.
+    pub refined: String,
+    /// Largest change of a shown plan's peak force or neochord force, over
+    /// its peak force.
+    pub force_rel: Real,
+    /// Largest change of a shown plan's coaptation, mm.
+    pub coaptation_mm: Real,
+    /// Largest change of a shown plan's prolapse, mm.
+    pub prolapse_mm: Real,
+    /// Within the case's accuracy target.
+    pub met: bool,
+}
+
+/// Plans `case`; on converged rods, checks the shown plans on the mesh
+/// refined once ([`PlanCheck`]) and, when they change by more than the
+/// accuracy target, plans again on that mesh (within the element limit).
+fn plan_verified(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanError> {
+    let mut c = case.clone();
+    loop {
+        let mut res = plan_inner(&c, settings)?;
+        let Some((check, finer)) = check_at_plans(&c, &res) else {
+            return Ok(res);
+        };
+        let met = check.met;
+        res.check = Some(check);
+        match finer {
+            Some(f) if !met => {
+                c = f;
+            }
+            _ => {
+                if c.leaflet_model != case.leaflet_model {
+                    res.case = Some(Box::new(c));
+                }
+                return Ok(res);
+            }
+        }
+    }
+}
+
+/// The check of the shown plans of `res` on the mesh of `case` refined
+/// once, and that refined case (with its accuracy record saying why) when
+/// it is within the element limit. None when `case` is not on converged
+/// rods or nothing was shown.
+fn check_at_plans(case: &Case, res: &PlanResult) -> Option<(PlanCheck, Option<Case>)> {
+    let crate::case::LeafletModel::Iga(mesh) = case.leaflet_model else {
+        return None;
+    };
+    let rec = case.accuracy.as_ref().filter(|a| a.mode == "converged")?;
+    let target = rec.target?;
+    if res.plans.is_empty() {
+        return None;
+    }
+    let fine_mesh =
+        crate::case::IgaMesh { degree: mesh.degree, elements: [2 * mesh.elements[0], 2 * mesh.elements[1]] };
+    let within = fine_mesh.elements.iter().all(|e| *e <= crate::case::IGA_MAX_ELEMENTS);
+    let finer = crate::mechanics::leaflets::iga::with_iga(case, fine_mesh);
+    let base = evaluate::base(&finer);
+    let path = evaluate::base_path(&base);
+    let loads = evaluate::load_cases(&finer).ok()?;
+    let tol = evaluate::plan_of(case).length_tolerance_mm;
+    let diffs: Vec<(Real, Real, Real)> = res
+        .plans
+        .par_iter()
+        .map(|r| {
+            let mut ev = Evaluator::new(&finer, &base, &r.layout);
+            ev.set_load_cases(&loads);
+            ev.set_base_path(path.clone());
+            ev.canonical = true;
+            let l: Vec<Real> = r.layout.neos.iter().map(|n| n.length_mm).collect();
+            let m = ev.eval_robust(&l, tol);
+            if !m.status.is_converged() || !r.metrics.status.is_converged() {
+                return (Real::INFINITY, Real::INFINITY, Real::INFINITY);
+            }
+            let peak = r.metrics.summary.peak_force_n.max(m.summary.peak_force_n).max(1e-12);
+            // The peak force and each neochord's force (what a plan reports).
+            let f = r
+                .metrics
+                .neo_forces_n
+                .iter()
+                .zip(&m.neo_forces_n)
+                .map(|(a, b)| (a - b).abs())
+                .fold((r.metrics.summary.peak_force_n - m.summary.peak_force_n).abs(), Real::max);
+            (
+                f / peak,
+                (r.metrics.summary.coaptation_mm - m.summary.coaptation_mm).abs(),
+                (r.metrics.summary.prolapse_mm - m.summary.prolapse_mm).abs(),
+            )
+        })
+        .collect();
+    let worst =
+        diffs.iter().fold((0.0 as Real, 0.0 as Real, 0.0 as Real), |w, d| (w.0.max(d.0), w.1.max(d.1), w.2.max(d.2)));
+    let met = worst.0 <= target.force_rel && worst.1 <= target.length_mm && worst.2 <= target.length_mm;
+    let label = format!("iga p={}, {}/{} elements", fine_mesh.degree, fine_mesh.elements[0], fine_mesh.elements[1]);
+    let check =
+        PlanCheck { refined: label.clone(), force_rel: worst.0, coaptation_mm: worst.1, prolapse_mm: worst.2, met };
+    let next = within.then(|| {
+        let mut f = finer;
+        if let Some(r) = f.accuracy.as_mut() {
+            r.reason = Some(format!(
+                "the plans on {} changed by {:.2} % of the peak force, {:.3} mm of coaptation and {:.3} mm of \
+                 prolapse on {label}: planned again on {label}",
+                r.label,
+                100.0 * worst.0,
+                worst.1,
+                worst.2
+            ));
+            r.meshes.push(label.clone());
+            r.label = label;
+        }
+        f
+    });
+    Some((check, next))
 }
 
 /// Monte Carlo samples of the screening runs that choose robust lengths
@@ -200,7 +328,11 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
             }
             c.order = order;
             order += 1;
-            if fold {
+            // Multi-fidelity: the rods decide what folds (a neochord slack
+            // at its chain optimum may carry load on the rods: on
+            // broken-marginal-al with a 2.5 mm coaptation limit the chain
+            // folded away PMA>AL:8, which the rods find feasible).
+            if fold && screen_model.is_none() {
                 folded += 1;
             } else {
                 all.push(c);
@@ -361,6 +493,8 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         best_objective,
         folded,
         feasible_candidates: (n_feasible, i),
+        check: None,
+        case: None,
     })
 }
 

@@ -19,9 +19,13 @@ pub fn accuracy_line(case: &crate::case::Case) -> Option<String> {
         ),
         None => format!("no estimate: {}", r.reason.as_deref().unwrap_or("-")),
     };
+    let why = match (&r.estimate, &r.reason) {
+        (Some(_), Some(w)) => format!("; {w}"),
+        _ => String::new(),
+    };
     Some(match (&r.target, r.mode) {
         (Some(t), "converged") => format!(
-            "leaflets: {}, converged to chordal forces within {} % of the peak and lengths within {} mm ({}); {est}",
+            "leaflets: {}, converged to chordal forces within {} % of the peak and lengths within {} mm ({}); {est}{why}",
             r.label,
             100.0 * t.force_rel,
             t.length_mm,
@@ -29,6 +33,19 @@ pub fn accuracy_line(case: &crate::case::Case) -> Option<String> {
         ),
         _ => format!("leaflets: {} (fixed by the case); {est}", r.label),
     })
+}
+
+/// The line of a plan's check on the mesh refined once (converged rods).
+pub fn plan_check_line(res: &crate::planner::PlanResult) -> Option<String> {
+    let k = res.check.as_ref()?;
+    Some(format!(
+        "plans checked on {}: forces within {:.2} % of the peak, coaptation within {:.3} mm, prolapse within {:.3} mm ({})",
+        k.refined,
+        100.0 * k.force_rel,
+        k.coaptation_mm,
+        k.prolapse_mm,
+        if k.met { "within the target" } else { "beyond the target: the finest mesh within the limits" }
+    ))
 }
 
 /// The per-chorda table of one frame, with a header line.
@@ -511,7 +528,7 @@ pub fn discretisation_warning(
     Some(format!(
         "warning: the leaflets' discretisation ({}) is coarse for this valve: against {} the valve as it is has an \
          estimated coaptation error of {:+.2} mm and chordal force errors up to {:.1} % of the peak force, while the \
-         plans are judged against coaptation >= {} mm; plan with finer leaflets (leaflet.model = \"iga\", docs/iga.md) \
+         plans are judged against coaptation >= {} mm; plan on the converged rods (the default: remove leaflet.model, docs/iga.md) \
          before trusting a coaptation margin (`chordplan check` shows the estimate, whose reliability is {})",
         e.coarse,
         e.meshes[1..].join(" and "),

@@ -49,7 +49,7 @@ pub(super) fn build_leaflet_model(
     lp: &FieldPath,
     ctx: &mut Ctx,
 ) -> LeafletModel {
-    let model = raw.model.unwrap_or(LeafletModelName::Links);
+    let model = raw.model.unwrap_or(LeafletModelName::Converged);
     if raw.accuracy.is_some() && model != LeafletModelName::Converged {
         ctx.err(
             &lp.key("accuracy"),
@@ -59,7 +59,10 @@ pub(super) fn build_leaflet_model(
     match model {
         LeafletModelName::Links => {
             if raw.degree.is_some() {
-                ctx.err(&lp.key("degree"), not_iga("degree"));
+                ctx.err(
+                    &lp.key("degree"),
+                    "`degree` sets the rods' degree: it needs leaflet.model = \"converged\" or \"iga\"",
+                );
             }
             refuse_elements(raw, lp, ctx);
             LeafletModel::Links

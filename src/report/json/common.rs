@@ -56,6 +56,25 @@ pub struct AccuracyJson {
     pub meshes: Vec<String>,
     /// The estimated error at the discretisation used (null without one).
     pub estimate: Option<ErrorEstimateJson>,
+    /// `plan` on converged rods: the shown plans re-solved on the mesh
+    /// refined once (`planner::search::PlanCheck`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plans_checked: Option<PlanCheckJson>,
+}
+
+/// The check of the shown plans on the mesh refined once.
+#[derive(Serialize)]
+pub struct PlanCheckJson {
+    /// The refined mesh.
+    pub refined: String,
+    /// Largest change of a plan's peak or neochord force, over its peak.
+    pub force_rel: Real,
+    /// Largest change of a plan's coaptation, mm.
+    pub coaptation_mm: Real,
+    /// Largest change of a plan's prolapse, mm.
+    pub prolapse_mm: Real,
+    /// Within the accuracy target.
+    pub met: bool,
 }
 
 /// An accuracy target.
@@ -99,5 +118,6 @@ pub fn accuracy_json(case: &crate::case::Case) -> Option<AccuracyJson> {
             order: e.order,
             order_observed: e.observed,
         }),
+        plans_checked: None,
     })
 }

@@ -216,7 +216,16 @@ pub fn plan_json(case: &Case, r: &crate::planner::Ranked) -> PlanJson {
 pub fn plan_doc(case: &Case, res: &crate::planner::PlanResult) -> PlanDocJson {
     let objective = case.plan.as_ref().map(|p| p.objective).unwrap_or_default();
     PlanDocJson {
-        accuracy: super::common::accuracy_json(case),
+        accuracy: super::common::accuracy_json(res.case.as_deref().unwrap_or(case)).map(|mut a| {
+            a.plans_checked = res.check.as_ref().map(|k| super::common::PlanCheckJson {
+                refined: k.refined.clone(),
+                force_rel: k.force_rel,
+                coaptation_mm: k.coaptation_mm,
+                prolapse_mm: k.prolapse_mm,
+                met: k.met,
+            });
+            a
+        }),
         case: case.name.clone(),
         objective: serde_json::to_value(objective)
             .ok()
