@@ -108,6 +108,34 @@ fn dissipation_is_non_negative_and_zero_for_elastic_laws() {
     assert!(d > 0.0 && (w - d).abs() < 0.05 * d, "work {w} dissipated {d}");
 }
 
+/// The pressure's work on the isogeometric rods (`model = "converged"`)
+/// balances the dashpots over a cycle too, on the intact valve with the
+/// posterior coaptation zone 0.35 mm further out: there the rods' fitted
+/// rest curves keep the contact gap (on intact.toml itself they are
+/// 0.71 mm apart at rest, inside the 1 mm gap, so the solve at t = 0 turns
+/// the anterior rod 0.052 rad about its hinge until contact clears,
+/// slackening A-marg-1 by 1.08 mm, and the rod snaps back across that
+/// rigid mode at the first pressure sample: the trapezoid of one step then
+/// books 0.5 f1 dx of a jump that carries almost no work, W = 4.9 D at
+/// 1 ms, 2.1 D at 0.1 ms). Measured: W 0.003364, D 0.003242 mJ (+3.8 %) at
+/// 1 ms; -0.4 % at 0.25 ms.
+#[test]
+fn rod_pressure_work_balances_dissipation_when_the_rest_keeps_the_gap() {
+    let text = std::fs::read_to_string(problems().join("intact.toml")).unwrap();
+    let pl = "[5.100, -5.500], [5.100, -7.450], [5.100, -9.400]";
+    assert!(text.contains(pl));
+    let text = text.replace(pl, "[5.450, -5.500], [5.450, -7.450], [5.450, -9.400]").replacen(
+        "[leaflet.AL]",
+        "[leaflet]\nmodel = \"converged\"\n\n[leaflet.AL]",
+        1,
+    );
+    let c = case_from(&text);
+    let r = cycle::run(&c, Mode::Mechanical, &CycleSettings::default()).unwrap();
+    assert_eq!(r.report.status, Status::Converged);
+    let (w, d) = (r.energy.work_pressure_mj, r.energy.dissipated_mj);
+    assert!(d > 0.0 && (w - d).abs() < 0.05 * d, "work {w} dissipated {d}");
+}
+
 #[test]
 fn frames_cover_the_whole_period() {
     let c = case::load(&problems().join("intact.toml")).unwrap();
