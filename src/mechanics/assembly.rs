@@ -162,22 +162,23 @@ impl<'a> Asm<'a> {
         let mut d = [FIXED; 4 * crate::case::IGA_MAX_DEGREE + 4];
         let d = &mut d[..nodes.len()];
         let mut dmax = 0;
-        let mut any = false;
+        let mut dmin = FIXED;
         for (di, &g) in d.iter_mut().zip(nodes) {
             *di = self.dof[g as usize];
             if *di != FIXED {
                 dmax = dmax.max(*di);
-                any = true;
+                dmin = dmin.min(*di);
             }
         }
-        if !any {
+        if dmin == FIXED {
             return;
         }
         // Every pair of the element's free nodes is a block: the profile's
-        // bounds are the largest of them.
+        // bounds are the largest and the smallest of them.
         for &di in d.iter().filter(|&&di| di != FIXED) {
             prof.block(di, dmax);
             prof.block(dmax, di);
+            prof.block(dmin, di);
         }
         for (i, &dn) in d.iter().enumerate() {
             if dn == FIXED {

@@ -133,8 +133,13 @@ pub struct Profile {
     pub low: Vec<usize>,
     /// Last column with a non-zero, per row.
     pub high: Vec<usize>,
+    /// First row with a non-zero, per column (set by the assembly; the
+    /// factorisation does not keep it: see [`super::workspace::Workspace`]).
+    pub first: Vec<usize>,
     /// Last block row per block column, while assembling.
     block_low: Vec<u32>,
+    /// First block row per block column, while assembling.
+    block_first: Vec<u32>,
     /// Last block column per block row, while assembling.
     block_high: Vec<u32>,
 }
@@ -143,15 +148,25 @@ impl Profile {
     /// Bounds of a dense n x n matrix.
     pub fn dense(n: usize) -> Self {
         let last = n.saturating_sub(1);
-        Self { low: vec![last; n], high: vec![last; n], block_low: vec![0; n / 2], block_high: vec![0; n / 2] }
+        Self {
+            low: vec![last; n],
+            high: vec![last; n],
+            first: vec![0; n],
+            block_low: vec![0; n / 2],
+            block_high: vec![0; n / 2],
+            block_first: vec![0; n / 2],
+        }
     }
 
     /// Starts a new assembly: each block row and column holds only its
     /// diagonal block.
     pub fn start(&mut self) {
-        for (k, (l, h)) in self.block_low.iter_mut().zip(self.block_high.iter_mut()).enumerate() {
+        for (k, ((l, h), f)) in
+            self.block_low.iter_mut().zip(self.block_high.iter_mut()).zip(self.block_first.iter_mut()).enumerate()
+        {
             *l = k as u32;
             *h = k as u32;
+            *f = k as u32;
         }
     }
 
@@ -160,18 +175,22 @@ impl Profile {
     pub fn block(&mut self, bi: u32, bj: u32) {
         let l = &mut self.block_low[bj as usize];
         *l = (*l).max(bi);
+        let f = &mut self.block_first[bj as usize];
+        *f = (*f).min(bi);
         let h = &mut self.block_high[bi as usize];
         *h = (*h).max(bj);
     }
 
     /// Ends the assembly: the scalar bounds from the block ones.
     pub fn finish(&mut self) {
-        for (k, (&l, &h)) in self.block_low.iter().zip(&self.block_high).enumerate() {
-            let (l, h) = (2 * l as usize + 1, 2 * h as usize + 1);
+        for (k, ((&l, &h), &f)) in self.block_low.iter().zip(&self.block_high).zip(&self.block_first).enumerate() {
+            let (l, h, f) = (2 * l as usize + 1, 2 * h as usize + 1, 2 * f as usize);
             self.low[2 * k] = l;
             self.low[2 * k + 1] = l;
             self.high[2 * k] = h;
             self.high[2 * k + 1] = h;
+            self.first[2 * k] = f;
+            self.first[2 * k + 1] = f;
         }
     }
 }

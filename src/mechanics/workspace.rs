@@ -42,6 +42,10 @@ pub struct Workspace {
     prof: super::lu::Profile,
     /// First non-zero row of each column of U.
     top: Vec<usize>,
+    /// Per column, a row above which `jac` is zero (whatever it holds: the
+    /// last assembly, or factors of it): what [`Workspace::clear_jacobian`]
+    /// clears from.
+    clear_from: Vec<usize>,
     /// The leaflet model's scratch (assembly, crossing test).
     pub(super) leaflet: Box<dyn LeafletScratch>,
     /// A lower bound, at the positions of the last assembly, on the
@@ -68,6 +72,7 @@ impl Workspace {
             piv: vec![0; n],
             prof: super::lu::Profile::dense(n),
             top: vec![0; n],
+            clear_from: vec![0; n],
             leaflet,
             clearance: Real::INFINITY,
         }
@@ -95,6 +100,7 @@ impl Workspace {
     pub(super) fn end_assembly(&mut self, jacobian: bool, clearance: Real) {
         if jacobian {
             self.prof.finish();
+            self.clear_from.copy_from_slice(&self.prof.first);
         }
         self.clearance = clearance;
     }
@@ -105,26 +111,36 @@ impl Workspace {
     /// [`Workspace::forget_profile`] when written by hand.
     pub fn factor(&mut self) -> bool {
         let n = self.r.len();
-        super::lu::factor(
+        let ok = super::lu::factor(
             self.jac.as_mut_slice(),
             n,
             &mut self.piv,
             &mut self.prof.low,
             &mut self.prof.high,
             &mut self.top,
-        )
+        );
+        // A row swap can move a non-zero above the assembled profile, but
+        // only to a row at or below the first non-zero of U's column (a
+        // swap at step k puts a non-zero at row k of the column, which step
+        // k then records in `top`), successful or not.
+        for (c, &t) in self.clear_from.iter_mut().zip(&self.top) {
+            *c = (*c).min(t);
+        }
+        ok
     }
 
-    /// Zeroes `jac`: in each column c only rows 0..=low[c], since the
-    /// profile bounds every non-zero of the last assembly and of its
-    /// factors (the rows below it are zero already). A quarter to a half
-    /// of the matrix on a banded Jacobian, where clearing all of it was a
-    /// tenth of an isogeometric solve's instructions.
+    /// Zeroes `jac`: in each column c only rows clear_from[c]..=low[c],
+    /// since these bound every non-zero of the last assembly and of its
+    /// factors (the rows outside are zero already): the band, where
+    /// clearing all of the matrix was a tenth of an isogeometric solve's
+    /// instructions and clearing above the band (rows 0..=low[c]) 7 % of
+    /// its time (quartic 20/16 rods, 184 unknowns).
     fn clear_jacobian(&mut self) {
         let n = self.r.len();
         let a = self.jac.as_mut_slice();
-        for (c, &low) in self.prof.low.iter().enumerate().take(n) {
-            a[c * n..c * n + low.min(n - 1) + 1].fill(0.0);
+        for (c, (&low, &from)) in self.prof.low.iter().zip(&self.clear_from).enumerate().take(n) {
+            let hi = low.min(n - 1) + 1;
+            a[c * n + from.min(hi)..c * n + hi].fill(0.0);
         }
     }
 
@@ -151,6 +167,7 @@ impl Workspace {
         let n = self.r.len();
         self.prof.low.iter_mut().for_each(|v| *v = n.saturating_sub(1));
         self.prof.high.iter_mut().for_each(|v| *v = n.saturating_sub(1));
+        self.clear_from.iter_mut().for_each(|v| *v = 0);
     }
 
     /// Solves J x = b in place with the factors of the last successful
