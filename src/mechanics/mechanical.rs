@@ -42,8 +42,15 @@ const MIN_MARCH_ITERATIONS: usize = 500;
 /// steps let the path from rest jump between them from one length to the
 /// next (measured: 12 of 40 neochord lengths 0.01 mm apart flipped branch
 /// with 2 mm steps, none with 0.5 mm).
+///
+/// The constraint multipliers of the isogeometric leaflets are updated at
+/// every iteration below a force imbalance of 1e-2 N
+/// ([`NewtonSettings::multipliers_below_n`]), not only once converged:
+/// quartic 20/16 rods, regurgitation-pl, from rest 26 -> 20 iterations,
+/// warm re-solves 9 -> 6 and 11 -> 7; intact 15 -> 10, 8 -> 6, 10 -> 7
+/// (1e-1 N and 1e-3 N did as well, 1e-6 N half as well).
 fn settings() -> NewtonSettings {
-    NewtonSettings { max_iter: 200, max_step_mm: 0.5, ..NewtonSettings::default() }
+    NewtonSettings { max_iter: 200, max_step_mm: 0.5, multipliers_below_n: 1e-2, ..NewtonSettings::default() }
 }
 
 /// [`settings`] for the first attempt of a solve from rest: a step capped

@@ -400,6 +400,25 @@ impl Network {
         }
     }
 
+    /// Updates the leaflet model's constraint multipliers held in `x`
+    /// ([`Leaflets::update_multipliers`]) and adds the change of the forces
+    /// to the residual `ws.r` of the last assembly at `x`, which is then the
+    /// residual at `x` with the new multipliers. Returns the largest change
+    /// of a force and the largest force imbalance after the update, N (the
+    /// latter only when a force changed: 0 otherwise).
+    pub fn update_multipliers(&self, x: &mut [Vec2], ws: &mut Workspace) -> (Real, Real) {
+        let r = ws.r.as_mut_slice();
+        let dof = &self.dof;
+        let moved = self.leaflets.update_multipliers(x, &mut |g, f| {
+            let d = dof[g as usize];
+            if d != FIXED {
+                r[2 * d as usize] += f.x;
+                r[2 * d as usize + 1] += f.y;
+            }
+        });
+        if moved > 0.0 { (moved, max_node_norm(&ws.r)) } else { (0.0, 0.0) }
+    }
+
     /// Assembles the residual at positions `x` and pressure `dp` (N/mm²)
     /// into `ws.r`, and the Jacobian into `ws.jac` when `jacobian`. Returns
     /// the largest force imbalance at a free node, N.

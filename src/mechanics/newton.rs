@@ -59,6 +59,13 @@ pub struct NewtonSettings {
     /// (a warm start is near its equilibrium, where the exact matrix
     /// converges quadratically from the first iteration).
     pub early_contact: bool,
+    /// Below this force imbalance, N, each iteration first updates the
+    /// leaflet model's constraint multipliers (the augmented Lagrangian,
+    /// [`Network::update_multipliers`]) and then takes its Newton step,
+    /// instead of updating them only once converged and solving again.
+    /// The end is the same: converged with an update that moves no force
+    /// by more than the tolerance. Default 0: only once converged.
+    pub multipliers_below_n: Real,
 }
 
 impl Default for NewtonSettings {
@@ -72,6 +79,7 @@ impl Default for NewtonSettings {
             chord_below_cap: 0.0,
             chord_below_residual_n: 0.0,
             early_contact: false,
+            multipliers_below_n: 0.0,
         }
     }
 }
@@ -154,24 +162,41 @@ pub fn solve_observed<O: FnMut(&[Vec2]) + ?Sized>(
     // chord_below_cap), and how many did so in a row.
     let mut reuse = false;
     let mut chords = 0;
-    // Multiplier updates made (augmented Lagrangian).
+    // Multiplier updates made (augmented Lagrangian) once converged, and
+    // whether the residual is that of such an update, not yet stepped on
+    // (no second update at the same point).
     let mut updates = 0;
+    let mut just_updated = false;
     loop {
         if let Some(done) = verdict(net, x, res, it, tol, s.max_iter) {
             // Converged with the constraint multipliers as they were: update
             // them (augmented Lagrangian) and go on from here while that
             // moves a force by more than the tolerance.
             if matches!(done.status, NewtonStatus::Converged) && updates < MAX_MULTIPLIER_UPDATES {
-                let moved = net.leaflets.update_multipliers(x);
+                let moved = net.leaflets.update_multipliers(x, &mut |_, _| {});
                 if moved > tol {
                     updates += 1;
                     res = net.assemble(x, dp, true, ws);
                     reuse = false;
                     res_prev = Real::INFINITY;
+                    just_updated = true;
                     continue;
                 }
             }
             return done;
+        }
+        // Near the equilibrium: the multipliers' update first, the residual
+        // patched (exact: the forces are linear in them), then the step with
+        // the matrix at the old multipliers (it differs by their change
+        // times the constraints' curvature, which vanishes as they settle).
+        if res < s.multipliers_below_n && !reuse && !std::mem::take(&mut just_updated) {
+            let (moved, r) = net.update_multipliers(x, ws);
+            if moved > 0.0 {
+                res = r;
+                if res < tol {
+                    continue;
+                }
+            }
         }
         it += 1;
         // Quadratic convergence, r_next ~ r^2 (r / r_prev^2): when that
@@ -468,7 +493,7 @@ pub fn pseudo_transient(
         if let Some(done) = verdict(net, x, res, it, tol, s.max_iter) {
             // The constraint multipliers, as in [`solve_observed`].
             if matches!(done.status, NewtonStatus::Converged) && updates < MAX_MULTIPLIER_UPDATES {
-                let moved = net.leaflets.update_multipliers(x);
+                let moved = net.leaflets.update_multipliers(x, &mut |_, _| {});
                 if moved > tol {
                     updates += 1;
                     res = net.assemble(x, dp, true, ws);

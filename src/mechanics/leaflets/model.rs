@@ -218,12 +218,15 @@ pub trait Leaflets: Debug + Send + Sync {
     /// sample's leaflet factor.
     fn set_modulus_scale(&mut self, scale: Real);
 
-    /// After a converged Newton solve: updates the model's constraint
-    /// multipliers held in `x` (the isogeometric leaflets' tangent
-    /// continuity, an augmented Lagrangian) and returns the largest change
-    /// of a force this makes, N; the solve goes on until it is below its
-    /// tolerance. None (0) for a model without constraints.
-    fn update_multipliers(&self, _x: &mut [Vec2]) -> Real {
+    /// Updates the model's constraint multipliers held in `x` (the
+    /// isogeometric leaflets' tangent continuity, an augmented Lagrangian)
+    /// and returns the largest change of a force this makes, N; Newton
+    /// updates them once near an equilibrium and goes on until that change
+    /// is below its tolerance. `force(node, df)` is told the change of the
+    /// force on each node (the forces being linear in the multipliers, the
+    /// residual at `x` after the update is the one before plus these).
+    /// None (0) for a model without constraints.
+    fn update_multipliers(&self, _x: &mut [Vec2], _force: &mut dyn FnMut(u32, Vec2)) -> Real {
         0.0
     }
 }

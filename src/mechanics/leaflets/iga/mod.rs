@@ -209,17 +209,25 @@ pub fn g1_stiffness(ei: Real, h: Real) -> Real {
 
 /// The multiplier updates of the augmented Lagrangian (module docs): λ +=
 /// k c at every joint; returns the largest change of a joint's force,
-/// |k c| |∇c|, N.
-pub fn update_g1_multipliers(me: &IgaLeaflets, x: &mut [Vec2]) -> Real {
+/// |k c| |∇c|, N, and tells `force` the change of the forces on the
+/// joint's control points, -∇c Δλ (the penalty's forces are -∇c (k c + λ),
+/// `assemble::g1_penalty`).
+pub fn update_g1_multipliers(me: &IgaLeaflets, x: &mut [Vec2], force: &mut dyn FnMut(u32, Vec2)) -> Real {
     let mut big: Real = 0.0;
     for side in 0..2 {
         for j in me.g1[side].iter() {
-            let [a, s, b] = j.ctrl.map(|c| x[me.ctrl[side][c] as usize]);
+            let nodes = j.ctrl.map(|c| me.ctrl[side][c]);
+            let [a, s, b] = nodes.map(|g| x[g as usize]);
             let (u, v) = (s - a, b - s);
             let c = u.x * v.y - u.y * v.x;
             let dl = j.k_over_n2 * me.modulus_scale * c;
             x[j.lambda_node as usize].x += dl;
             big = big.max(dl.abs() * (u.norm() + v.norm()));
+            let du = Vec2::new(v.y, -v.x);
+            let dv = Vec2::new(-u.y, u.x);
+            force(nodes[0], du * dl);
+            force(nodes[1], (dv - du) * dl);
+            force(nodes[2], -dv * dl);
         }
     }
     big
@@ -683,7 +691,7 @@ impl Leaflets for IgaLeaflets {
         self.modulus_scale = scale;
     }
 
-    fn update_multipliers(&self, x: &mut [Vec2]) -> Real {
-        update_g1_multipliers(self, x)
+    fn update_multipliers(&self, x: &mut [Vec2], force: &mut dyn FnMut(u32, Vec2)) -> Real {
+        update_g1_multipliers(self, x, force)
     }
 }
