@@ -59,7 +59,12 @@ impl<const D: usize> ArcLength<D> {
 
     fn integrate(&self, a: Real, b: Real) -> Real {
         let mut cb = CurveBasis::new(self.curve.knots()[0].degree(), 1);
-        self.rule.on(a, b).map(|(u, w)| w * self.speed_with(u, &mut cb)).sum()
+        self.integrate_with(a, b, &mut cb)
+    }
+
+    /// [`ArcLength::integrate`] with the caller's basis buffer.
+    fn integrate_with(&self, a: Real, b: Real, cb: &mut CurveBasis) -> Real {
+        self.rule.on(a, b).map(|(u, w)| w * self.speed_with(u, cb)).sum()
     }
 
     /// Total length of the curve.
@@ -84,8 +89,11 @@ impl<const D: usize> ArcLength<D> {
         let base = self.ss[j - 1];
         let seg = (self.ss[j] - base).max(Real::MIN_POSITIVE);
         let mut u = lo + (hi - lo) * ((s - base) / seg).clamp(0.0, 1.0);
+        // One basis buffer for the whole inversion (the same values as a
+        // fresh one per evaluation).
+        let mut cb = CurveBasis::new(self.curve.knots()[0].degree(), 1);
         for _ in 0..60 {
-            let f = base + self.integrate(self.us[j - 1], u) - s;
+            let f = base + self.integrate_with(self.us[j - 1], u, &mut cb) - s;
             if f.abs() <= 1e-14 * total.max(1.0) {
                 break;
             }
@@ -94,7 +102,7 @@ impl<const D: usize> ArcLength<D> {
             } else {
                 lo = u;
             }
-            let mut un = u - f / self.speed(u).max(Real::MIN_POSITIVE);
+            let mut un = u - f / self.speed_with(u, &mut cb).max(Real::MIN_POSITIVE);
             if !(un > lo && un < hi) {
                 un = 0.5 * (lo + hi);
             }

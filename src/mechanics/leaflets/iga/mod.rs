@@ -246,6 +246,33 @@ pub struct G1Joint {
     pub lambda_node: u32,
 }
 
+/// Builds of [`IgaLeaflets::build`] kept, most recent last.
+const BUILD_CACHE_SIZE: usize = 8;
+
+/// The last [`BUILD_CACHE_SIZE`] builds of [`IgaLeaflets::build`], each with
+/// the key of its inputs ([`build_key`]).
+#[allow(clippy::type_complexity)]
+static BUILD_CACHE: std::sync::OnceLock<std::sync::Mutex<Vec<(Vec<u64>, Arc<(IgaLeaflets, IgaNodes)>)>>> =
+    std::sync::OnceLock::new();
+
+/// Every input of [`IgaLeaflets::build`], as bits: the mesh, the node
+/// numbering, the slice width, and per leaflet what the build reads of it
+/// (its points, stations, links, modulus and thickness).
+fn build_key(case: &Case, mesh: IgaMesh, leaflet_nodes: &[Vec<u32>; 2], first: u32) -> Vec<u64> {
+    let mut k = vec![mesh.degree as u64, mesh.elements[0] as u64, mesh.elements[1] as u64, first as u64];
+    k.push(case.slice.width_mm.to_bits());
+    for side in Side::BOTH {
+        let l = case.leaflet(side);
+        let ids = &leaflet_nodes[side as usize];
+        k.extend([l.links as u64, l.modulus_mpa.to_bits(), l.thickness_mm.to_bits()]);
+        k.extend([l.points_mm.len() as u64, l.stations.len() as u64, ids.len() as u64]);
+        k.extend(l.points_mm.iter().flat_map(|p| [p.x.to_bits(), p.y.to_bits()]));
+        k.extend(l.stations.iter().map(|v| v.to_bits()));
+        k.extend(ids.iter().map(|&g| g as u64));
+    }
+    k
+}
+
 /// The factor α of [`g1_stiffness`].
 pub const G1_ALPHA: Real = 100.0;
 
@@ -292,6 +319,7 @@ impl IgaScratch {
 }
 
 /// What [`IgaLeaflets::build`] adds to a network under construction.
+#[derive(Clone, Debug)]
 pub struct IgaNodes {
     /// Names of the interior control points, in node order after `first`.
     pub names: Vec<String>,
@@ -333,7 +361,31 @@ impl IgaLeaflets {
     /// The leaflets of `case` with `mesh`, their stations being the nodes
     /// `leaflet_nodes` and their interior control points the nodes from
     /// `first` on (returned in [`IgaNodes`] for the caller to append).
+    ///
+    /// The last few builds are kept ([`BUILD_CACHE`]): a build from the
+    /// same inputs (every number of the case it reads, bit for bit) is a
+    /// copy of the earlier one, whose rods, tables and curves it shares.
+    /// The build is deterministic, so the copy is what building again
+    /// gives; it spares the rest shape's arc-length inversion at every
+    /// Gauss point (3 ms on quartic 20/16 rods), which a network built per
+    /// plan (cycles, Monte Carlo) paid each time.
     pub fn build(case: &Case, mesh: IgaMesh, leaflet_nodes: &[Vec<u32>; 2], first: u32) -> (Self, IgaNodes) {
+        let key = build_key(case, mesh, leaflet_nodes, first);
+        let cache = BUILD_CACHE.get_or_init(Default::default);
+        if let Some((_, built)) = cache.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(k, _)| *k == key) {
+            return (built.0.clone(), built.1.clone());
+        }
+        let built = Self::build_uncached(case, mesh, leaflet_nodes, first);
+        let mut c = cache.lock().unwrap_or_else(|e| e.into_inner());
+        if c.len() >= BUILD_CACHE_SIZE {
+            c.remove(0);
+        }
+        c.push((key, Arc::new(built.clone())));
+        built
+    }
+
+    /// [`IgaLeaflets::build`] without the cache.
+    fn build_uncached(case: &Case, mesh: IgaMesh, leaflet_nodes: &[Vec<u32>; 2], first: u32) -> (Self, IgaNodes) {
         let width = case.slice.width_mm;
         let hinge_x = [case.leaflet(Side::AL).points_mm[0].x, case.leaflet(Side::PL).points_mm[0].x];
         let mut rods = Vec::new();
