@@ -506,17 +506,51 @@ fn compare_reports_failed_solves_per_layout() {
     assert!(err.contains(":3:") && err.contains("layout[0].neochordae[0].anchor"), "{err}");
 }
 
+/// The problems' optima on the paper's link chain (their [expected]
+/// comments): broken-marginal-al PMP>AL:10@14.90, regurgitation-pl
+/// PMP>PL:8@15.90 PMP>AL:10@14.83, seagull-plan.
+const LINKS_OPTIMA: [(&str, &str); 3] =
+    [("broken-marginal-al", "0.580967"), ("regurgitation-pl", "0.578882"), ("seagull-plan", "0.340049")];
+
+/// On the converged rods, the default, the shipped planning problems have
+/// no feasible layout (`[expected] feasible = false`): bench says PASS
+/// when the plan finds none, IMPROVED when it finds one.
+#[test]
+fn bench_expects_no_feasible_plan_on_the_rods() {
+    let dir = scratch("bench_rods");
+    for name in ["seagull-plan", "broken-marginal-al"] {
+        std::fs::copy(problems().join(format!("{name}.toml")), dir.join(format!("{name}.toml"))).unwrap();
+    }
+    let o = run(&["bench", dir.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    for c in v["cases"].as_array().unwrap() {
+        assert_eq!(c["verdict"], "PASS", "{c}");
+        assert!(c["expected"].is_null() && c["best"].is_null(), "{c}");
+    }
+    // A case that expects none but has a feasible plan: IMPROVED, exit 0.
+    let text = links_text(&std::fs::read_to_string(problems().join("seagull-plan.toml")).unwrap());
+    let d2 = scratch("bench_rods_improved");
+    std::fs::write(d2.join("s.toml"), text).unwrap();
+    let o = run(&["bench", d2.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(o.status.code(), Some(0));
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["cases"][0]["verdict"], "IMPROVED", "{v}");
+}
+
 #[test]
 fn bench_passes_on_problems_and_catches_a_regression() {
     // The bench's verdicts are the subject, and the problems' [expected]
     // optima were derived on the link chain (on the converged rods no layout
     // of them reaches 4 mm coaptation): bench runs on link-chain copies.
+    // Each problem's [expected] says `feasible = false` (on the rods); its
+    // comment keeps the chain's optimum, which the links copy expects.
     let links = scratch("bench_links");
-    for e in std::fs::read_dir(problems()).unwrap() {
-        let p = e.unwrap().path();
-        if p.extension().is_some_and(|x| x == "toml") && std::fs::read_to_string(&p).unwrap().contains("\n[expected]") {
-            links_copy(&p, &links);
-        }
+    for (name, best) in LINKS_OPTIMA {
+        let p = links_copy(&problems().join(format!("{name}.toml")), &links);
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(text.contains(&format!("best_peak_n = {best}")) && text.contains("\nfeasible = false\n"), "{name}");
+        std::fs::write(&p, text.replace("\nfeasible = false\n", &format!("\nbest_peak_n = {best}\n"))).unwrap();
     }
     let o = run(&["bench", links.to_str().unwrap(), "--json", "-"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stdout));
@@ -529,8 +563,8 @@ fn bench_passes_on_problems_and_catches_a_regression() {
     // An expected optimum far below what can be reached is a regression.
     let dir = scratch("bench_regressed");
     let text = links_text(&std::fs::read_to_string(problems().join("seagull-plan.toml")).unwrap());
-    assert!(text.contains("best_peak_n = 0.340049"));
-    let text = text.replace("best_peak_n = 0.340049", "best_peak_n = 0.2");
+    assert!(text.contains("\nfeasible = false\n"));
+    let text = text.replace("\nfeasible = false\n", "\nbest_peak_n = 0.2\n");
     std::fs::write(dir.join("s.toml"), text).unwrap();
     let o = run(&["bench", dir.to_str().unwrap(), "--json", "-"]);
     assert_eq!(o.status.code(), Some(1));

@@ -415,8 +415,9 @@ impl Default for Uncertainty {
 /// `[expected]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Expected {
-    /// Best known optimum (peak force), N.
-    pub best_peak_n: Real,
+    /// Best known optimum (peak force), N; `None` when no layout is known
+    /// to meet the limits (`feasible = false`).
+    pub best_peak_n: Option<Real>,
     /// Relative tolerance of a regression. Default 0.01.
     pub rel_tol: Real,
 }

@@ -339,7 +339,8 @@ pub(crate) struct RawUncertainty {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawExpected {
-    pub(crate) best_peak_n: f64,
+    pub(crate) best_peak_n: Option<f64>,
+    pub(crate) feasible: Option<bool>,
     pub(crate) rel_tol: Option<f64>,
 }
 

@@ -34,8 +34,8 @@ pub struct BenchCase {
     pub case: String,
     /// Best peak force found, N (null when none).
     pub best: Option<Real>,
-    /// Expected optimum, N.
-    pub expected: Real,
+    /// Expected optimum, N (null when no feasible plan is expected).
+    pub expected: Option<Real>,
     /// (best - expected) / expected.
     pub rel_diff: Option<Real>,
     /// Tolerance used.
@@ -110,12 +110,23 @@ pub fn run(cases: &[case::Case], threads: Option<usize>) -> Vec<BenchCase> {
         };
         let line = match res {
             Err(err) => failed(err.to_string()),
-            Ok(r) => match r.best_objective {
-                None => failed("no feasible plan".into()),
-                Some(best) => BenchCase {
-                    rel_diff: Some((best - e.best_peak_n) / e.best_peak_n),
+            Ok(r) => match (r.best_objective, e.best_peak_n) {
+                (None, Some(_)) => failed("no feasible plan".into()),
+                (None, None) => BenchCase {
+                    verdict: Verdict::Pass,
+                    detail: Some("no feasible plan, as expected".into()),
+                    ..failed(String::new())
+                },
+                (Some(best), None) => BenchCase {
                     best: Some(best),
-                    verdict: verdict(best, e.best_peak_n, e.rel_tol),
+                    verdict: Verdict::Improved,
+                    detail: Some("a feasible plan where none was expected: re-derive [expected]".into()),
+                    ..failed(String::new())
+                },
+                (Some(best), Some(x)) => BenchCase {
+                    rel_diff: Some((best - x) / x),
+                    best: Some(best),
+                    verdict: verdict(best, x, e.rel_tol),
                     detail: None,
                     ..failed(String::new())
                 },

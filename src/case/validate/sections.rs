@@ -105,8 +105,26 @@ pub(super) fn build_motion(m: &RawMotion, file: &Path, case: &mut Case, ctx: &mu
 /// `[expected]`: the best known optimum of a regression.
 pub(super) fn build_expected(e: &RawExpected, ctx: &mut Ctx) -> Expected {
     let ep = FieldPath::root().key("expected");
-    ctx.range(&ep.key("best_peak_n"), e.best_peak_n, 1e-6, 1e4, false, "N");
+    let feasible = e.feasible.unwrap_or(true);
+    let best_peak_n = match (feasible, e.best_peak_n) {
+        (true, Some(b)) => {
+            ctx.range(&ep.key("best_peak_n"), b, 1e-6, 1e4, false, "N");
+            Some(b)
+        }
+        (true, None) => {
+            ctx.err(
+                &ep.key("best_peak_n"),
+                "missing: the best known optimum (or `feasible = false` when no layout meets the limits)",
+            );
+            None
+        }
+        (false, Some(_)) => {
+            ctx.err(&ep.key("best_peak_n"), "`feasible = false` says no layout meets the limits: it has no optimum");
+            None
+        }
+        (false, None) => None,
+    };
     let rel_tol = e.rel_tol.unwrap_or(0.01);
     ctx.range(&ep.key("rel_tol"), rel_tol, 1e-9, 1.0, false, "");
-    Expected { best_peak_n: e.best_peak_n, rel_tol }
+    Expected { best_peak_n, rel_tol }
 }

@@ -18,10 +18,10 @@ pub fn bench_text(res: &[BenchCase]) -> String {
     for r in res {
         let _ = writeln!(
             s,
-            "{:<24} {:>10} {:>10.4} {:>9} {:>8.2}  {}{}",
+            "{:<24} {:>10} {:>10} {:>9} {:>8.2}  {}{}",
             r.case,
             r.best.map(|b| format!("{b:.4}")).unwrap_or_else(|| "-".into()),
-            r.expected,
+            r.expected.map(|b| format!("{b:.4}")).unwrap_or_else(|| "none".into()),
             r.rel_diff.map(|d| format!("{:+.2}%", 100.0 * d)).unwrap_or_else(|| "-".into()),
             r.elapsed_s,
             serde_json::to_value(r.verdict).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default(),
