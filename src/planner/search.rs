@@ -127,18 +127,29 @@ pub struct PlanCheck {
     pub prolapse_mm: Real,
     /// Within the case's accuracy target.
     pub met: bool,
+    /// Solves the check took.
+    pub solves: usize,
 }
 
 /// Plans `case`; on converged rods, checks the shown plans on the mesh
 /// refined once ([`PlanCheck`]) and, when they change by more than the
 /// accuracy target, plans again on that mesh (within the element limit).
 fn plan_verified(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanError> {
+    let t0 = Instant::now();
     let mut c = case.clone();
+    // Solves of the plans superseded by a finer one (the counts and the
+    // time reported are the whole command's).
+    let mut earlier = 0;
     loop {
         let mut res = plan_inner(&c, settings)?;
-        let Some((check, finer)) = check_at_plans(&c, &res) else {
+        res.solves += earlier;
+        let checked = check_at_plans(&c, &res);
+        res.elapsed_s = t0.elapsed().as_secs_f64();
+        let Some((check, finer)) = checked else {
             return Ok(res);
         };
+        res.solves += check.solves;
+        earlier = res.solves;
         let met = check.met;
         res.check = Some(check);
         match finer {
@@ -176,7 +187,7 @@ fn check_at_plans(case: &Case, res: &PlanResult) -> Option<(PlanCheck, Option<Ca
     let path = evaluate::base_path(&base);
     let loads = evaluate::load_cases(&finer).ok()?;
     let tol = evaluate::plan_of(case).length_tolerance_mm;
-    let diffs: Vec<(Real, Real, Real)> = res
+    let diffs: Vec<(Real, Real, Real, usize)> = res
         .plans
         .par_iter()
         .map(|r| {
@@ -187,7 +198,7 @@ fn check_at_plans(case: &Case, res: &PlanResult) -> Option<(PlanCheck, Option<Ca
             let l: Vec<Real> = r.layout.neos.iter().map(|n| n.length_mm).collect();
             let m = ev.eval_robust(&l, tol);
             if !m.status.is_converged() || !r.metrics.status.is_converged() {
-                return (Real::INFINITY, Real::INFINITY, Real::INFINITY);
+                return (Real::INFINITY, Real::INFINITY, Real::INFINITY, ev.solves);
             }
             let peak = r.metrics.summary.peak_force_n.max(m.summary.peak_force_n).max(1e-12);
             // The peak force and each neochord's force (what a plan reports).
@@ -202,15 +213,23 @@ fn check_at_plans(case: &Case, res: &PlanResult) -> Option<(PlanCheck, Option<Ca
                 f / peak,
                 (r.metrics.summary.coaptation_mm - m.summary.coaptation_mm).abs(),
                 (r.metrics.summary.prolapse_mm - m.summary.prolapse_mm).abs(),
+                ev.solves,
             )
         })
         .collect();
+    let solves = diffs.iter().map(|d| d.3).sum();
     let worst =
         diffs.iter().fold((0.0 as Real, 0.0 as Real, 0.0 as Real), |w, d| (w.0.max(d.0), w.1.max(d.1), w.2.max(d.2)));
     let met = worst.0 <= target.force_rel && worst.1 <= target.length_mm && worst.2 <= target.length_mm;
     let label = format!("iga p={}, {}/{} elements", fine_mesh.degree, fine_mesh.elements[0], fine_mesh.elements[1]);
-    let check =
-        PlanCheck { refined: label.clone(), force_rel: worst.0, coaptation_mm: worst.1, prolapse_mm: worst.2, met };
+    let check = PlanCheck {
+        refined: label.clone(),
+        force_rel: worst.0,
+        coaptation_mm: worst.1,
+        prolapse_mm: worst.2,
+        met,
+        solves,
+    };
     let next = within.then(|| {
         let mut f = finer;
         if let Some(r) = f.accuracy.as_mut() {
