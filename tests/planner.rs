@@ -773,3 +773,14 @@ fn a_short_table_is_the_head_of_a_long_one() {
         }
     }
 }
+
+/// When no plan qualifies and several tie on the best P(success) (on the
+/// rods every seagull-plan layout fails nominally, P 0.000), the headline
+/// names the best-ranked of them, not the last.
+#[test]
+fn no_plan_headline_names_the_first_of_tied_plans() {
+    let o = run(&["plan", problems().join("seagull-plan.toml").to_str().unwrap(), "--samples", "50"]);
+    assert_eq!(o.status.code(), Some(1));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("NO PLAN QUALIFIES: the best P(success) is 0.000 (rank 1)"), "{out}");
+}

@@ -342,7 +342,8 @@ pub fn plan_table(case: &crate::case::Case, res: &crate::planner::PlanResult) ->
             .plans
             .iter()
             .filter_map(|r| r.risk.as_ref().map(|k| (k.p_success, r.rank)))
-            .max_by(|a, b| a.0.total_cmp(&b.0));
+            // Ties: the best-ranked (max_by alone keeps the last).
+            .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
         match best {
             Some((ps, rank)) => {
                 let _ = writeln!(
