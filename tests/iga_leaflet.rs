@@ -334,20 +334,26 @@ fn check_reports_the_discretisation_estimate() {
     assert!((0.3..3.0).contains(&ratio), "estimated {} vs true {true_err}", est.max_rel_force_error * peak);
 }
 
+/// problems/intact-iga.toml with every `elements =` line set to `n`,
+/// written to `dir/name.toml`.
+fn intact_iga_with_elements(dir: &std::path::Path, n: usize, name: &str) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(problems().join("intact-iga.toml")).unwrap();
+    let out: String = text
+        .lines()
+        .map(|l| if l.trim_start().starts_with("elements =") { format!("elements = {n}") } else { l.to_string() })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
 /// `check` stays bounded: the estimate of a case whose refined mesh would
 /// be over the element limit is not attempted (a 400-element refinement
 /// took 47 s) and says why.
 #[test]
 fn check_does_not_refine_past_the_element_limit() {
-    let dir = scratch("iga_check_limit");
-    let text = std::fs::read_to_string(problems().join("intact-iga.toml")).unwrap();
-    let big: String = text
-        .lines()
-        .map(|l| if l.trim_start().starts_with("elements =") { "elements = 150".to_string() } else { l.to_string() })
-        .collect::<Vec<_>>()
-        .join("\n");
-    let path = dir.join("big.toml");
-    std::fs::write(&path, big).unwrap();
+    let path = intact_iga_with_elements(&scratch("iga_check_limit"), 150, "big");
     let o = run(&["check", path.to_str().unwrap(), "--json", "-"]);
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
@@ -364,15 +370,7 @@ fn check_does_not_refine_past_the_element_limit() {
 /// assumed order, says so, and why.
 #[test]
 fn check_falls_back_to_two_meshes_at_the_element_limit() {
-    let dir = scratch("iga_check_two");
-    let text = std::fs::read_to_string(problems().join("intact-iga.toml")).unwrap();
-    let big: String = text
-        .lines()
-        .map(|l| if l.trim_start().starts_with("elements =") { "elements = 60".to_string() } else { l.to_string() })
-        .collect::<Vec<_>>()
-        .join("\n");
-    let path = dir.join("sixty.toml");
-    std::fs::write(&path, big).unwrap();
+    let path = intact_iga_with_elements(&scratch("iga_check_two"), 60, "sixty");
     let (code, v) = json_of(&["check", path.to_str().unwrap(), "--json", "-"]);
     assert_eq!(code, Some(0));
     let d = &v["discretisation"];

@@ -320,6 +320,16 @@ fn leaflet_with_all_chordae_slack_swings_until_they_engage() {
     assert!(force(&o.frames[0], "P-marg-3") > 0.01 || force(&o.frames[0], "P-marg-1") > 0.01);
 }
 
+/// A case's network, its peak pressure (N/mm²), a workspace and the base
+/// valve's recorded path from rest.
+fn recorded_base(c: &Case) -> (Network, f64, Workspace, mechanical::BasePath) {
+    let net = Network::build(c, Mode::Mechanical);
+    let dp = c.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
+    let mut ws = Workspace::new(&net);
+    let base = mechanical::BasePath::record(&net, dp, &mut ws);
+    (net, dp, ws, base)
+}
+
 /// Deliverable 3 of issue 9: the reported numbers of a layout come from its
 /// solve from rest (a valve with contact can have two equilibria, and the
 /// path from rest picks one). `solve_from_base` resumes the base valve's
@@ -329,11 +339,7 @@ fn leaflet_with_all_chordae_slack_swings_until_they_engage() {
 /// and two neochordae on the flail-margin valve (and a cut).
 #[test]
 fn solve_from_base_is_the_solve_from_rest_bit_for_bit() {
-    let c = load("regurgitation-pl.toml");
-    let base_net = Network::build(&c, Mode::Mechanical);
-    let dp = c.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
-    let mut ws = Workspace::new(&base_net);
-    let base = mechanical::BasePath::record(&base_net, dp, &mut ws);
+    let (base_net, dp, mut ws, base) = recorded_base(&load("regurgitation-pl.toml"));
     let mut x = base_net.ref_pos.clone();
     let r = mechanical::solve_from_rest(&base_net, &mut x, dp, &mut ws);
     assert_eq!((&r.status, r.iterations), (&base.report.status, base.report.iterations));
@@ -490,11 +496,7 @@ fn neochord_length_sweeps_stay_on_one_branch() {
 /// at most 1.5e-11 mm, with the same status everywhere.
 #[test]
 fn solve_from_base_matches_the_solve_from_rest_on_the_rods() {
-    let c = load_default("regurgitation-pl.toml");
-    let base_net = Network::build(&c, Mode::Mechanical);
-    let dp = c.pressure.peak_mmhg * MMHG_TO_N_PER_MM2;
-    let mut ws = Workspace::new(&base_net);
-    let base = mechanical::BasePath::record(&base_net, dp, &mut ws);
+    let (base_net, dp, mut ws, base) = recorded_base(&load_default("regurgitation-pl.toml"));
     let suture = chordplan::tissue::Suture::default();
     for (a, b) in [("PMP", "PL:8"), ("PMA", "PL:7")] {
         for k in (0..=44).step_by(4) {

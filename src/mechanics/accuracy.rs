@@ -25,6 +25,7 @@
 //! two-mesh estimate of `mechanics::discretisation::estimate`.
 
 use super::discretisation::{self, Answer, answer, with_iga};
+use super::leaflets::iga::mesh_label;
 use crate::Real;
 use crate::case::{AccuracyRecord, AccuracyTarget, Case, ErrorEstimate, IGA_MAX_ELEMENTS, IgaMesh, LeafletModel, Side};
 
@@ -106,10 +107,6 @@ pub fn ladder(case: &Case, t: &AccuracyTarget) -> Vec<IgaMesh> {
     out
 }
 
-fn label(m: &IgaMesh) -> String {
-    format!("iga p={}, {}/{} elements", m.degree, m.elements[0], m.elements[1])
-}
-
 /// `case` with its leaflet model resolved (module docs): a converged case
 /// on the mesh that meets its target, any case with its
 /// [`AccuracyRecord`] in `accuracy`. `Err` when a converged case's target
@@ -126,7 +123,7 @@ pub fn resolve(case: &Case) -> Result<Case, Shortfall> {
         match answer(&with_iga(case, *mesh)) {
             Ok(a) => answers.push((*mesh, a)),
             Err(e) => {
-                failure = Some(format!("at {}: {e}", label(mesh)));
+                failure = Some(format!("at {}: {e}", mesh_label(mesh)));
                 break;
             }
         }
@@ -146,7 +143,7 @@ pub fn resolve(case: &Case) -> Result<Case, Shortfall> {
         let why = failure.unwrap_or_else(|| "one mesh only within the element limit".into());
         let reason = format!(
             "the valve as given does not solve on the meshes tried ({why}): no estimate; solved on {}",
-            label(&mesh)
+            mesh_label(&mesh)
         );
         return Ok(resolved(case, mesh, &t, &answers, "not_estimated", Some(reason), None));
     }
@@ -165,7 +162,7 @@ pub fn resolve(case: &Case) -> Result<Case, Shortfall> {
          coaptation {:.3} mm, prolapse {:.3} mm",
         100.0 * t.force_rel,
         t.length_mm,
-        label(&answers[n - 2].0),
+        mesh_label(&answers[n - 2].0),
         100.0 * e.force_rel,
         e.coaptation_mm,
         e.prolapse_mm
@@ -189,8 +186,8 @@ fn resolved(
         status,
         reason,
         target: Some(*t),
-        label: label(&mesh),
-        meshes: answers.iter().map(|(m, _)| label(m)).collect(),
+        label: mesh_label(&mesh),
+        meshes: answers.iter().map(|(m, _)| mesh_label(m)).collect(),
         estimate,
     });
     c

@@ -27,6 +27,15 @@ pub struct Layout {
 }
 
 impl Layout {
+    /// The layout with its neochordae at `lengths` (mm, layout order).
+    pub fn with_lengths(&self, lengths: &[Real]) -> Layout {
+        let mut l = self.clone();
+        for (n, len) in l.neos.iter_mut().zip(lengths) {
+            n.length_mm = *len;
+        }
+        l
+    }
+
     /// The repair this layout makes on `case`: the one way a layout
     /// becomes a repair. Its cuts are the case's segments it names, and
     /// each neochord is a chorda of its own named N1, N2, … (plan-N1 …

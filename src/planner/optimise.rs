@@ -14,7 +14,9 @@
 //! ([`super::sqp`]) from two or three starts ([`optimise`]).
 
 use super::evaluate::{Evaluator, Metrics};
+use super::sqp::SqpResult;
 use crate::Real;
+use crate::case::Plan;
 use argmin::core::{CostFunction, Error, Executor};
 use argmin::solver::brent::BrentOpt;
 use argmin::solver::neldermead::NelderMead;
@@ -221,16 +223,12 @@ pub fn optimise(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), tol: R
         let taut: Vec<Real> = ev.span_lengths().iter().map(|s| (s - SQP_TAUT_MM).clamp(bounds.0, bounds.1)).collect();
         let mid: Vec<Real> = start.iter().zip(&taut).map(|(a, b)| 0.5 * (a + b)).collect();
         let starts = if k == 2 { vec![start.to_vec(), taut, mid] } else { vec![taut, mid] };
-        let mut best: Option<super::sqp::SqpResult> = None;
+        let mut best: Option<SqpResult> = None;
         for s0 in starts {
             if best.as_ref().is_some_and(|b| b.lengths == s0) {
                 continue;
             }
-            let mut val = |ev: &mut Evaluator, l: &[Real]| {
-                let m = ev.eval_robust(l, tol);
-                (m.penalised(&plan), m)
-            };
-            let r = super::sqp::minimise(ev, &s0, bounds, &mut val);
+            let r = sqp_from(ev, &s0, bounds, tol, &plan);
             if best.as_ref().is_none_or(|b| r.value < b.value) {
                 best = Some(r);
             }
@@ -244,13 +242,7 @@ pub fn optimise(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), tol: R
         cost.value(&[]);
     } else if k == 1 {
         let probes = scan(&cost, bounds);
-        let ib = (0..probes.len()).min_by(|&a, &b| probes[a].value.total_cmp(&probes[b].value)).unwrap_or(0);
-        let a = probes[ib.saturating_sub(1)].length;
-        let b = probes[(ib + 1).min(probes.len() - 1)].length;
-        if b > a {
-            let solver = BrentOpt::new(a, b).set_tolerance(1e-6, 1e-3);
-            let _ = Executor::new(Cost1(&cost), solver).configure(|s| s.max_iters(40)).run();
-        }
+        brent_around(&cost, &probes, best_probe(&probes));
     } else {
         // Nelder-Mead from the start, simplex steps of 1.5 mm.
         let x0: Vec<Real> = start.iter().map(|l| l.clamp(lo, hi)).collect();
@@ -285,6 +277,32 @@ impl<'a> CostFunction for &Cost<'a> {
     }
 }
 
+/// The sequential quadratic steps ([`super::sqp`]) from `start` on the
+/// penalised objective with the length tolerance `tol`.
+fn sqp_from(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), tol: Real, plan: &Plan) -> SqpResult {
+    let mut val = |ev: &mut Evaluator, l: &[Real]| {
+        let m = ev.eval_robust(l, tol);
+        (m.penalised(plan), m)
+    };
+    super::sqp::minimise(ev, start, bounds, &mut val)
+}
+
+/// The index of the scan's best (lowest penalised) probe.
+fn best_probe(probes: &[Probe]) -> usize {
+    (0..probes.len()).min_by(|&a, &b| probes[a].value.total_cmp(&probes[b].value)).unwrap_or(0)
+}
+
+/// Brent's method between the neighbours of probe `ib` (the cost keeps the
+/// best point it sees).
+fn brent_around(cost: &Cost, probes: &[Probe], ib: usize) {
+    let a = probes[ib.saturating_sub(1)].length;
+    let b = probes[(ib + 1).min(probes.len() - 1)].length;
+    if b > a {
+        let solver = BrentOpt::new(a, b).set_tolerance(1e-6, 1e-3);
+        let _ = Executor::new(Cost1(cost), solver).configure(|s| s.max_iters(40)).run();
+    }
+}
+
 /// Half-width of the window [`refine`] scans around its start, mm.
 pub const REFINE_WINDOW_MM: Real = 3.0;
 
@@ -305,11 +323,7 @@ pub fn refine(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), tol: Rea
             return optimise(ev, start, bounds, tol);
         }
         let plan = ev.plan().clone();
-        let mut val = |ev: &mut Evaluator, l: &[Real]| {
-            let m = ev.eval_robust(l, tol);
-            (m.penalised(&plan), m)
-        };
-        let r = super::sqp::minimise(ev, start, bounds, &mut val);
+        let r = sqp_from(ev, start, bounds, tol, &plan);
         return Optimum { lengths: r.lengths, metrics: r.metrics, value: r.value };
     }
     let (lo, hi) = bounds;
@@ -318,15 +332,10 @@ pub fn refine(ev: &mut Evaluator, start: &[Real], bounds: (Real, Real), tol: Rea
     let edge = {
         let cost = Cost { ev: RefCell::new(&mut *ev), bounds, tol, best: RefCell::new(None) };
         let probes = scan(&cost, window);
-        let ib = (0..probes.len()).min_by(|&a, &b| probes[a].value.total_cmp(&probes[b].value)).unwrap_or(0);
+        let ib = best_probe(&probes);
         let at_open_edge = (ib == 0 && window.0 > lo) || (ib + 1 == probes.len() && window.1 < hi);
         if !at_open_edge {
-            let a = probes[ib.saturating_sub(1)].length;
-            let b = probes[(ib + 1).min(probes.len() - 1)].length;
-            if b > a {
-                let solver = BrentOpt::new(a, b).set_tolerance(1e-6, 1e-3);
-                let _ = Executor::new(Cost1(&cost), solver).configure(|s| s.max_iters(40)).run();
-            }
+            brent_around(&cost, &probes, ib);
             cost.best.into_inner()
         } else {
             None

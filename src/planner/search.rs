@@ -221,7 +221,7 @@ fn check_at_plans(case: &Case, res: &PlanResult) -> Option<(PlanCheck, Option<Ca
     let worst =
         diffs.iter().fold((0.0 as Real, 0.0 as Real, 0.0 as Real), |w, d| (w.0.max(d.0), w.1.max(d.1), w.2.max(d.2)));
     let met = worst.0 <= target.force_rel && worst.1 <= target.length_mm && worst.2 <= target.length_mm;
-    let label = format!("iga p={}, {}/{} elements", fine_mesh.degree, fine_mesh.elements[0], fine_mesh.elements[1]);
+    let label = crate::mechanics::leaflets::iga::mesh_label(&fine_mesh);
     let check = PlanCheck {
         refined: label.clone(),
         force_rel: worst.0,
@@ -320,16 +320,8 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
                 // rest (what `compare` computes for the same layout).
                 ev.canonical = true;
                 let metrics = ev.eval_robust(&opt.lengths, tol);
-                // Fold: a neochord that carries nothing measurable, or a
-                // cut of a segment that would carry nothing, changes
-                // nothing: the sub-layout stands for this one.
-                let fold = metrics.status.is_converged()
-                    && (metrics.neo_forces_n.iter().any(|f| *f < MEANINGFUL_FORCE_N)
-                        || ev.cut_forces(lay).iter().any(|f| *f < MEANINGFUL_FORCE_N));
-                let mut l = lay.clone();
-                for (n, len) in l.neos.iter_mut().zip(&opt.lengths) {
-                    n.length_mm = *len;
-                }
+                let fold = folds(&ev, lay, &metrics);
+                let l = lay.with_lengths(&opt.lengths);
                 pb.inc(1);
                 let objective = metrics.objective(&plan);
                 (
@@ -381,13 +373,7 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         path: path.clone(),
         refine: screen_model.is_some(),
     };
-    // The fine optima of the finished candidates (multi-fidelity: the
-    // best objective is theirs, not the screening model's).
-    let mut fine_best: Option<Real> = None;
-    // The smallest ratio of a finished candidate's objective to its
-    // screening objective: the next candidate's screening objective times
-    // it bounds what that candidate can reach when the table is full.
-    let mut ratio: Real = 1.0;
+    let mut tally = Tally { ratio: 1.0, ..Tally::default() };
 
     let mut done: Vec<Ranked> = Vec::new();
     let mut i = 0;
@@ -399,17 +385,11 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         let j = (i + batch).min(n_feasible).min(cap);
         let res: Vec<Finished> = all[i..j].par_iter().map(|c| ctx.finish(c)).collect();
         for (f, c) in res.into_iter().zip(&all[i..j]) {
-            solves += f.solves;
-            note_fine(c.objective, f.fine, &mut fine_best, &mut ratio);
-            match f.ranked {
-                Some(r) => done.push(r),
-                None => folded += 1,
-            }
+            tally.take(f, c.objective, &mut done);
         }
         i = j;
-        let next =
-            if ctx.refine { all[i.min(all.len() - 1)].objective * ratio } else { all[i.min(all.len() - 1)].objective };
-        if i < n_feasible && enough(&done, top, plan.tie_rel, next) {
+        // Without a screening model the ratio stays 1.
+        if i < n_feasible && enough(&done, top, plan.tie_rel, all[i].objective * tally.ratio) {
             break;
         }
     }
@@ -421,16 +401,13 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
         let rest: Vec<&Candidate> = all[n_feasible..].iter().take(room).collect();
         let res: Vec<Finished> = rest.par_iter().map(|c| ctx.finish(c)).collect();
         for (f, c) in res.into_iter().zip(&rest) {
-            solves += f.solves;
-            note_fine(c.objective, f.fine, &mut fine_best, &mut ratio);
-            match f.ranked {
-                Some(r) => done.push(r),
-                None => folded += 1,
-            }
+            tally.take(f, c.objective, &mut done);
         }
     }
+    solves += tally.solves;
+    folded += tally.folded;
     if ctx.refine {
-        best_objective = fine_best;
+        best_objective = tally.fine_best;
     }
     if plan.objective == Objective::Pareto {
         mark_pareto(&mut done, |r| &r.metrics, |r| &mut r.pareto);
@@ -517,16 +494,48 @@ fn plan_inner(case: &Case, settings: &PlanSettings) -> Result<PlanResult, PlanEr
     })
 }
 
-/// Records a finished candidate's fine optimum `fine` (feasible there)
-/// against its screening objective `screened`: the best fine optimum and
-/// the smallest fine-to-screening ratio so far.
-fn note_fine(screened: Real, fine: Option<Real>, best: &mut Option<Real>, ratio: &mut Real) {
-    if let Some(f) = fine {
-        *best = Some(best.map_or(f, |b| b.min(f)));
-        if screened > 0.0 && f > 0.0 {
-            *ratio = ratio.min(f / screened);
+/// What the finished candidates add up to.
+#[derive(Default)]
+struct Tally {
+    solves: usize,
+    /// Candidates folded away on the model they were finished on.
+    folded: usize,
+    /// The best nominal optimum of a finished candidate, feasible there
+    /// (multi-fidelity: the best objective is the fine model's, not the
+    /// screening model's).
+    fine_best: Option<Real>,
+    /// The smallest ratio of a finished candidate's objective to its
+    /// screening objective: the next candidate's screening objective times
+    /// it bounds what that candidate can reach (1 without a screening
+    /// model, where the two are the same).
+    ratio: Real,
+}
+
+impl Tally {
+    /// Counts finished candidate `f` (screening objective `screened`) and
+    /// adds its plan to `done` unless it folded.
+    fn take(&mut self, f: Finished, screened: Real, done: &mut Vec<Ranked>) {
+        self.solves += f.solves;
+        if let Some(v) = f.fine {
+            self.fine_best = Some(self.fine_best.map_or(v, |b| b.min(v)));
+            if screened > 0.0 && v > 0.0 {
+                self.ratio = self.ratio.min(v / screened);
+            }
+        }
+        match f.ranked {
+            Some(r) => done.push(r),
+            None => self.folded += 1,
         }
     }
+}
+
+/// Whether a layout's solve at its lengths changes nothing a surgeon could
+/// measure: a neochord or a cut segment (were it not cut) carries less
+/// than [`MEANINGFUL_FORCE_N`]; its sub-layout stands for it.
+fn folds(ev: &Evaluator, layout: &Layout, m: &Metrics) -> bool {
+    m.status.is_converged()
+        && (m.neo_forces_n.iter().any(|f| *f < MEANINGFUL_FORCE_N)
+            || ev.cut_forces(layout).iter().any(|f| *f < MEANINGFUL_FORCE_N))
 }
 
 /// The screening model of a multi-fidelity plan and its base valve.
@@ -635,13 +644,8 @@ impl Finish<'_> {
             let opt = optimise::refine(&mut ev, &screened.lengths, plan.length_mm, tol);
             ev.canonical = true;
             let metrics = ev.eval_robust(&opt.lengths, tol);
-            folded = metrics.status.is_converged()
-                && (metrics.neo_forces_n.iter().any(|f| *f < MEANINGFUL_FORCE_N)
-                    || ev.cut_forces(&screened.layout).iter().any(|f| *f < MEANINGFUL_FORCE_N));
-            let mut layout = screened.layout.clone();
-            for (n, len) in layout.neos.iter_mut().zip(&opt.lengths) {
-                n.length_mm = *len;
-            }
+            folded = folds(&ev, &screened.layout, &metrics);
+            let layout = screened.layout.with_lengths(&opt.lengths);
             let objective = metrics.objective(plan);
             refined = Candidate { layout, lengths: opt.lengths, metrics, objective, ..screened.clone() };
             &refined
@@ -687,10 +691,7 @@ impl Finish<'_> {
         };
         let qualifies = metrics.feasible
             && (plan.min_success <= 0.0 || risk.as_ref().is_none_or(|r| r.p_success >= plan.min_success));
-        let mut layout = c.layout.clone();
-        for (n, l) in layout.neos.iter_mut().zip(&lengths) {
-            n.length_mm = *l;
-        }
+        let layout = c.layout.with_lengths(&lengths);
         let objective = metrics.objective(plan);
         Finished {
             ranked: Some(Ranked {

@@ -52,6 +52,11 @@ mod closure;
 /// element size at the default degree (measured, docs/iga.md).
 pub const IGA_ORDER: Real = 2.0;
 
+/// The label of an isogeometric mesh, e.g. `iga p=4, 20/16 elements`.
+pub fn mesh_label(m: &IgaMesh) -> String {
+    format!("iga p={}, {}/{} elements", m.degree, m.elements[0], m.elements[1])
+}
+
 /// `case` with isogeometric leaflets of `mesh` (its stations `AL:k` as in
 /// the case), rest lengths taken from the geometry re-derived.
 pub fn with_iga(case: &Case, mesh: IgaMesh) -> Case {
@@ -71,7 +76,7 @@ pub(super) fn discretisation(mesh: IgaMesh) -> Discretisation {
         model: "iga",
         degree: Some(mesh.degree),
         elements: Some(mesh.elements),
-        label: format!("iga p={}, {}/{} elements", mesh.degree, mesh.elements[0], mesh.elements[1]),
+        label: mesh_label(&mesh),
         description: format!(
             "iga (Kirchhoff rods), degree {}, {} elements on AL and {} on PL",
             mesh.degree, mesh.elements[0], mesh.elements[1]
